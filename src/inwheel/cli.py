@@ -1,0 +1,69 @@
+"""The ``inwheel`` command line. It parses, calls the public API and presents: no numerics here.
+
+Sub-commands live one group per module in :mod:`inwheel.commands`; each module defines
+``register(subparsers)`` which adds its parsers and sets ``func`` (``args -> int``) on them.
+They are discovered automatically, so adding a command group touches no shared file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import pkgutil
+import sys
+from collections.abc import Sequence
+
+from inwheel import __version__
+from inwheel.errors import InputError, InwheelError, MissingDependencyError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="inwheel",
+        description=(
+            "Design, analyse and optimize compliant in-wheel suspensions: flexible springs "
+            "between a wheel's hub and rim. Units: mm, N, MPa, degrees."
+        ),
+        epilog="Run 'inwheel COMMAND --help' for the options of one command.",
+    )
+    parser.add_argument("--version", action="version", version=f"inwheel {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0,
+                        help="more log output (-vv for debug)")
+    sub = parser.add_subparsers(title="commands", metavar="COMMAND")
+    import inwheel.commands as commands_pkg
+
+    for info in sorted(pkgutil.iter_modules(commands_pkg.__path__), key=lambda m: m.name):
+        if info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"inwheel.commands.{info.name}")
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    level = [logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)]
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    if not hasattr(args, "func"):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except (InputError, MissingDependencyError) as exc:
+        print(f"inwheel: error: {exc}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as exc:
+        print(f"inwheel: error: file not found: {exc.filename}", file=sys.stderr)
+        return 2
+    except InwheelError as exc:
+        print(f"inwheel: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("inwheel: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
