@@ -3,6 +3,10 @@ patterned wheel with its clearance checks."""
 
 from __future__ import annotations
 
+from inwheel.geometry.section import HeightLaw
 from inwheel.geometry.spline import Spline
+from inwheel.geometry.spoke import Spoke, build_spoke
+from inwheel.geometry.wheel import WheelGeometry, build_wheel, rotation
 
-__all__ = ["Spline"]
+__all__ = ["HeightLaw", "Spline", "Spoke", "WheelGeometry", "build_spoke", "build_wheel",
+           "rotation"]

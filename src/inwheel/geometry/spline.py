@@ -112,7 +112,7 @@ class Spline:
         tq = (0.5 * (a + tt))[:, None] + half[:, None] * _GL_X[None, :]
         speed = np.linalg.norm(self._cs(tq.ravel(), 1), axis=1).reshape(tq.shape)
         out = self._s_table[i] + half * (speed @ _GL_W)
-        return out.reshape(np.shape(t)) if np.ndim(t) else out
+        return out.reshape(np.shape(t))
 
     def param_at(self, s: ArrayLike) -> FloatArray:
         """Parameter t at arc length s (mm), by Newton on s(t) (converged to ~1e-12 mm)."""
@@ -124,7 +124,7 @@ class Spline:
             t = np.clip(t - err / speed, self._t_table[0], self._t_table[-1])
             if np.max(np.abs(err)) < 1e-12 * max(1.0, self.length):
                 break
-        return t.reshape(np.shape(s)) if np.ndim(s) else t
+        return t.reshape(np.shape(s))
 
     # -- arc-length space ------------------------------------------------------------------
     def point_at(self, s: ArrayLike) -> FloatArray:

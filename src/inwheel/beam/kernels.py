@@ -1,0 +1,508 @@
+"""Compiled kernels of the planar corotational beam (numba, cached on disk).
+
+Element (Crisfield's planar corotational beam, Battini's notation). Node DOFs d = (u, v, θ).
+Current chord: dx, dy, l, c = dx/l, s = dy/l; rigid rotation α = β − β0 from the initial chord
+direction β0. Local deformation: u_l = l − L0, θ_l1 = θ1 − α, θ_l2 = θ2 − α (wrapped to
+(−π, π], so total rotations may exceed 2π). Local constitution (exact for a uniform
+Timoshenko element, Φ = 12EI/(κGA L0²)):
+
+    N = EA/L0 u_l,   [M1, M2] = EI/(L0 (1+Φ)) [[4+Φ, 2−Φ], [2−Φ, 4+Φ]] [θ_l1, θ_l2]
+
+Kinematics: r = ∂l/∂d = (−c, −s, 0, c, s, 0), z = (s, −c, 0, −s, c, 0), ∂α/∂d = z/l,
+b1 = e3 − z/l, b2 = e6 − z/l. Internal force f = N r + M1 b1 + M2 b2 and the consistent tangent
+
+    K = Bᵀ K_l B + (N/l) z zᵀ + ((M1 + M2)/l²)(r zᵀ + z rᵀ)
+
+Derivation in docs/theory/beam.md. The spring assembly maps the end nodes to their masters
+(pin rotations, hub motion) through rigid offsets, u = u_P + (R(φ) − I) a, with the second
+derivative −f·R(φ)a added to the tangent, so the hub's finite rotation is exact.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+BAND = 6  # half bandwidth of a spring's reduced stiffness matrix
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):  # type: ignore[no-untyped-def]
+    """Internal force fe (n, 6), tangent Ke (n, 6, 6) and local forces fl (n, 3) = (N, M1, M2)
+    of every element, for nodal state d (n+1, 3) and reference nodes X0 (n+1, 2)."""
+    n = L0.shape[0]
+    r = np.zeros(6)
+    z = np.zeros(6)
+    b1 = np.zeros(6)
+    b2 = np.zeros(6)
+    for e in range(n):
+        dx = X0[e + 1, 0] + d[e + 1, 0] - X0[e, 0] - d[e, 0]
+        dy = X0[e + 1, 1] + d[e + 1, 1] - X0[e, 1] - d[e, 1]
+        ln = math.sqrt(dx * dx + dy * dy)
+        c = dx / ln
+        s = dy / ln
+        alpha = math.atan2(c0[e] * s - s0[e] * c, c0[e] * c + s0[e] * s)
+        th1 = _wrap(d[e, 2] - alpha)
+        th2 = _wrap(d[e + 1, 2] - alpha)
+        ul = (ln * ln - L0[e] * L0[e]) / (ln + L0[e])
+        N = ka[e] * ul
+        M1 = kb11[e] * th1 + kb12[e] * th2
+        M2 = kb12[e] * th1 + kb11[e] * th2
+        fl[e, 0] = N
+        fl[e, 1] = M1
+        fl[e, 2] = M2
+        r[0] = -c
+        r[1] = -s
+        r[2] = 0.0
+        r[3] = c
+        r[4] = s
+        r[5] = 0.0
+        z[0] = s
+        z[1] = -c
+        z[2] = 0.0
+        z[3] = -s
+        z[4] = c
+        z[5] = 0.0
+        for i in range(6):
+            b1[i] = -z[i] / ln
+            b2[i] = -z[i] / ln
+        b1[2] += 1.0
+        b2[5] += 1.0
+        gN = N / ln
+        gM = (M1 + M2) / (ln * ln)
+        for i in range(6):
+            fe[e, i] = N * r[i] + M1 * b1[i] + M2 * b2[i]
+            for j in range(i, 6):
+                v = (ka[e] * r[i] * r[j]
+                     + kb11[e] * (b1[i] * b1[j] + b2[i] * b2[j])
+                     + kb12[e] * (b1[i] * b2[j] + b2[i] * b1[j])
+                     + gN * z[i] * z[j] + gM * (r[i] * z[j] + z[i] * r[j]))
+                Ke[e, i, j] = v
+                Ke[e, j, i] = v
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def end_nodes(d, rim_rev, a_r, phi_r, hub_rev, Xc, P_h, a_h, phi_h, h):  # type: ignore[no-untyped-def]
+    """Set the end nodes of d (n+1, 3) from their masters.
+
+    Rim (ground): fixed → zero; revolute → u = (R(φ_r) − I) a_r, θ = φ_r.
+    Hub (h = (hx, hy, ψ) in the spring's frame): fixed → u = h + (R(ψ) − I) Xc, θ = ψ;
+    revolute → u = h + (R(ψ) − I) P_h + (R(φ_h) − I) a_h, θ = φ_h.
+    """
+    n = d.shape[0] - 1
+    if rim_rev:
+        cp, sp = math.cos(phi_r), math.sin(phi_r)
+        d[0, 0] = (cp - 1.0) * a_r[0] - sp * a_r[1]
+        d[0, 1] = sp * a_r[0] + (cp - 1.0) * a_r[1]
+        d[0, 2] = phi_r
+    else:
+        d[0, 0] = 0.0
+        d[0, 1] = 0.0
+        d[0, 2] = 0.0
+    cq, sq = math.cos(h[2]), math.sin(h[2])
+    if hub_rev:
+        cp, sp = math.cos(phi_h), math.sin(phi_h)
+        d[n, 0] = h[0] + (cq - 1.0) * P_h[0] - sq * P_h[1] + (cp - 1.0) * a_h[0] - sp * a_h[1]
+        d[n, 1] = h[1] + sq * P_h[0] + (cq - 1.0) * P_h[1] + sp * a_h[0] + (cp - 1.0) * a_h[1]
+        d[n, 2] = phi_h
+    else:
+        d[n, 0] = h[0] + (cq - 1.0) * Xc[0] - sq * Xc[1]
+        d[n, 1] = h[1] + sq * Xc[0] + (cq - 1.0) * Xc[1]
+        d[n, 2] = h[2]
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def spring_system(X0, L0, c0, s0, ka, kb11, kb12, d, rim_rev, a_r, phi_r, hub_rev, Xc, P_h,
+                  a_h, phi_h, h, A, rhs, fl, fe, Ke):  # type: ignore[no-untyped-def]
+    """Assemble one spring's reduced tangent (upper band A (m, BAND+1), A[i, j−i]) and residual
+    rhs (m) = −f_int, DOF order [φ_r?, nodes 1..n−1, φ_h?, hx, hy, ψ].
+    Returns the residual norm of the spring's own DOFs (forces, N; moments divided by the
+    length scale are folded in by the caller) as (max |force|, max |moment|)."""
+    n = L0.shape[0]
+    end_nodes(d, rim_rev, a_r, phi_r, hub_rev, Xc, P_h, a_h, phi_h, h)
+    element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl)
+    A[:, :] = 0.0
+    rhs[:] = 0.0
+    orr = 1 if rim_rev else 0
+    hb = orr + 3 * (n - 1)
+    T = np.zeros((6, 8))
+    idx = np.zeros(8, dtype=np.int64)
+    for e in range(n):
+        if e > 0 and e + 1 < n:
+            # interior element: its 6 DOFs are consecutive reduced DOFs (identity map)
+            base = orr + 3 * (e - 1)
+            for a in range(6):
+                rhs[base + a] -= fe[e, a]
+                for b in range(a, 6):
+                    A[base + a, b - a] += Ke[e, a, b]
+            continue
+        T[:, :] = 0.0
+        k = 0
+        # node e
+        if e == 0:
+            if rim_rev:
+                cp, sp = math.cos(phi_r), math.sin(phi_r)
+                T[0, k] = -sp * a_r[0] - cp * a_r[1]
+                T[1, k] = cp * a_r[0] - sp * a_r[1]
+                T[2, k] = 1.0
+                idx[k] = 0
+                k += 1
+        else:
+            for q in range(3):
+                T[q, k] = 1.0
+                idx[k] = orr + 3 * (e - 1) + q
+                k += 1
+        # node e+1
+        if e + 1 == n:
+            cq, sq = math.cos(h[2]), math.sin(h[2])
+            if hub_rev:
+                cp, sp = math.cos(phi_h), math.sin(phi_h)
+                T[3, k] = -sp * a_h[0] - cp * a_h[1]
+                T[4, k] = cp * a_h[0] - sp * a_h[1]
+                T[5, k] = 1.0
+                idx[k] = hb
+                k += 1
+                px, py = P_h[0], P_h[1]
+                off = hb + 1
+            else:
+                px, py = Xc[0], Xc[1]
+                off = hb
+            T[3, k] = 1.0
+            idx[k] = off
+            k += 1
+            T[4, k] = 1.0
+            idx[k] = off + 1
+            k += 1
+            T[3, k] = -sq * px - cq * py
+            T[4, k] = cq * px - sq * py
+            T[5, k] = 0.0 if hub_rev else 1.0
+            idx[k] = off + 2
+            k += 1
+        else:
+            for q in range(3):
+                T[3 + q, k] = 1.0
+                idx[k] = orr + 3 * e + q
+                k += 1
+        # reduced element matrix and force
+        for a in range(k):
+            fa = 0.0
+            for i in range(6):
+                fa += T[i, a] * fe[e, i]
+            rhs[idx[a]] -= fa
+            for b in range(a, k):
+                kab = 0.0
+                for i in range(6):
+                    if T[i, a] == 0.0:
+                        continue
+                    for j in range(6):
+                        kab += T[i, a] * Ke[e, i, j] * T[j, b]
+                A[idx[a], idx[b] - idx[a]] += kab
+        # second-derivative terms of the rigid offsets (end nodes belong to one element)
+        if e == 0 and rim_rev:
+            cp, sp = math.cos(phi_r), math.sin(phi_r)
+            gx = cp * a_r[0] - sp * a_r[1]
+            gy = sp * a_r[0] + cp * a_r[1]
+            A[0, 0] += -(fe[e, 0] * gx + fe[e, 1] * gy)
+        if e + 1 == n:
+            cq, sq = math.cos(h[2]), math.sin(h[2])
+            if hub_rev:
+                cp, sp = math.cos(phi_h), math.sin(phi_h)
+                gx = cp * a_h[0] - sp * a_h[1]
+                gy = sp * a_h[0] + cp * a_h[1]
+                A[hb, 0] += -(fe[e, 3] * gx + fe[e, 4] * gy)
+                px, py = P_h[0], P_h[1]
+                ip = hb + 3
+            else:
+                px, py = Xc[0], Xc[1]
+                ip = hb + 2
+            gx = cq * px - sq * py
+            gy = sq * px + cq * py
+            A[ip, 0] += -(fe[e, 3] * gx + fe[e, 4] * gy)
+    m = rhs.shape[0]
+    fmax = 0.0
+    mmax = 0.0
+    for i in range(m - 3):
+        # interior DOFs: node DOF 2 (and the pin rotations) are moments
+        is_moment = False
+        if rim_rev and i == 0:
+            is_moment = True
+        elif hub_rev and i == hb:
+            is_moment = True
+        elif i >= orr and i < hb and (i - orr) % 3 == 2:
+            is_moment = True
+        v = abs(rhs[i])
+        if is_moment:
+            if v > mmax:
+                mmax = v
+        elif v > fmax:
+            fmax = v
+    return fmax, mmax
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def condense(A, rhs):  # type: ignore[no-untyped-def]
+    """Symmetric banded Gaussian elimination (no pivoting) of all but the last three DOFs,
+    in place, on the upper band A[i, j − i] (j ≥ i). Afterwards the trailing 3×3 of A and
+    rhs hold the Schur complement onto the hub DOFs and the condensed residual; rows above
+    hold the factor U for :func:`back_substitute`. Returns min |pivot| / max |diagonal|."""
+    m = rhs.shape[0]
+    b = BAND
+    dmax = 0.0
+    for i in range(m):
+        if abs(A[i, 0]) > dmax:
+            dmax = abs(A[i, 0])
+    pmin = np.inf
+    for i in range(m - 3):
+        piv = A[i, 0]
+        if abs(piv) < pmin:
+            pmin = abs(piv)
+        if piv == 0.0:
+            return 0.0
+        inv = 1.0 / piv
+        last = min(m - 1, i + b)
+        for r in range(i + 1, last + 1):
+            uir = A[i, r - i]
+            if uir == 0.0:
+                continue
+            f = uir * inv
+            for c in range(r, last + 1):
+                A[r, c - r] -= f * A[i, c - i]
+            rhs[r] -= f * rhs[i]
+    return pmin / dmax if dmax > 0 else 0.0
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def back_substitute(A, rhs, dh, x):  # type: ignore[no-untyped-def]
+    """Solve for all DOFs x (m) after :func:`condense`, given the hub increment dh (3)."""
+    m = rhs.shape[0]
+    b = BAND
+    x[m - 3] = dh[0]
+    x[m - 2] = dh[1]
+    x[m - 1] = dh[2]
+    for i in range(m - 4, -1, -1):
+        acc = rhs[i]
+        last = min(m - 1, i + b)
+        for c in range(i + 1, last + 1):
+            acc -= A[i, c - i] * x[c]
+        x[i] = acc / A[i, 0]
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def update_state(d, x, rim_rev, hub_rev):  # type: ignore[no-untyped-def]
+    """Add the interior increment x to d; returns (dφ_r, dφ_h)."""
+    n = d.shape[0] - 1
+    orr = 1 if rim_rev else 0
+    for node in range(1, n):
+        for q in range(3):
+            d[node, q] += x[orr + 3 * (node - 1) + q]
+    dpr = x[0] if rim_rev else 0.0
+    dph = x[orr + 3 * (n - 1)] if hub_rev else 0.0
+    return dpr, dph
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def wheel_assemble(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h, a_h,
+                   betas, H, d, phi_r, phi_h, A, rhs, fl, fe, Ke, Kg, rg, hub_int):  # type: ignore[no-untyped-def]
+    """Assemble and condense every spring k (its frame turned by betas[k]) at hub state H
+    (global: hx, hy, ψ). Accumulates into Kg (3, 3) the condensed wheel tangent, into rg (3)
+    the condensed residual and into hub_int (3) the springs' force on the hub (global).
+    Returns (max interior force residual, max interior moment residual, min pivot ratio)."""
+    nk = betas.shape[0]
+    m = rhs.shape[1]
+    Kg[:, :] = 0.0
+    rg[:] = 0.0
+    hub_int[:] = 0.0
+    h = np.zeros(3)
+    S = np.zeros((3, 3))
+    T = np.zeros((3, 3))
+    fmax = 0.0
+    mmax = 0.0
+    pmin = np.inf
+    for k in range(nk):
+        cb, sb = math.cos(betas[k]), math.sin(betas[k])
+        # T maps global hub DOFs to spring k's frame: R(−β)
+        T[0, 0] = cb
+        T[0, 1] = sb
+        T[1, 0] = -sb
+        T[1, 1] = cb
+        T[2, 2] = 1.0
+        h[0] = cb * H[0] + sb * H[1]
+        h[1] = -sb * H[0] + cb * H[1]
+        h[2] = H[2]
+        fm, mm = spring_system(X0, L0, c0, s0, ka, kb11, kb12, d[k], rim_rev, a_r, phi_r[k],
+                               hub_rev, Xc, P_h, a_h, phi_h[k], h, A[k], rhs[k], fl[k], fe,
+                               Ke)
+        if fm > fmax:
+            fmax = fm
+        if mm > mmax:
+            mmax = mm
+        # springs' force on the hub: −(−f_h) rotated to global
+        for i in range(3):
+            for j in range(3):
+                hub_int[i] += T[j, i] * rhs[k, m - 3 + j]
+        p = condense(A[k], rhs[k])
+        if p < pmin:
+            pmin = p
+        for i in range(3):
+            for j in range(3):
+                S[i, j] = A[k, m - 3 + min(i, j), abs(j - i)]
+        for i in range(3):
+            for j in range(3):
+                acc = 0.0
+                for p1 in range(3):
+                    for q1 in range(3):
+                        acc += T[p1, i] * S[p1, q1] * T[q1, j]
+                Kg[i, j] += acc
+            for p1 in range(3):
+                rg[i] += T[p1, i] * rhs[k, m - 3 + p1]
+    for i in range(3):
+        hub_int[i] = -hub_int[i]
+    return fmax, mmax, pmin
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def wheel_update(betas, dH, A, rhs, d, phi_r, phi_h, rim_rev, hub_rev, x):  # type: ignore[no-untyped-def]
+    """Back-substitute every spring for the global hub increment dH and update its state."""
+    nk = betas.shape[0]
+    dh = np.zeros(3)
+    for k in range(nk):
+        cb, sb = math.cos(betas[k]), math.sin(betas[k])
+        dh[0] = cb * dH[0] + sb * dH[1]
+        dh[1] = -sb * dH[0] + cb * dH[1]
+        dh[2] = dH[2]
+        back_substitute(A[k], rhs[k], dh, x)
+        dpr, dph = update_state(d[k], x, rim_rev, hub_rev)
+        phi_r[k] += dpr
+        phi_h[k] += dph
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def _solve_small(K, b, n):  # type: ignore[no-untyped-def]
+    """Gaussian elimination with partial pivoting of the leading n×n of K (n ≤ 3)."""
+    M = K[:n, :n].copy()
+    x = b[:n].copy()
+    for i in range(n):
+        p = i
+        for r in range(i + 1, n):
+            if abs(M[r, i]) > abs(M[p, i]):
+                p = r
+        if p != i:
+            for c in range(n):
+                tmp = M[i, c]
+                M[i, c] = M[p, c]
+                M[p, c] = tmp
+            tmp = x[i]
+            x[i] = x[p]
+            x[p] = tmp
+        if M[i, i] == 0.0:
+            return x, False
+        for r in range(i + 1, n):
+            f = M[r, i] / M[i, i]
+            for c in range(i, n):
+                M[r, c] -= f * M[i, c]
+            x[r] -= f * x[i]
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for c in range(i + 1, n):
+            acc -= M[i, c] * x[c]
+        x[i] = acc / M[i, i]
+    return x, True
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def wheel_newton(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h, a_h, betas,
+                 H, d, phi_r, phi_h, A, rhs, fl, fe, Ke, Kg, rg, hub_int, x, Q, pres, Fz,
+                 target, L, tolerance, noise, max_iterations, history):  # type: ignore[no-untyped-def]
+    """Newton–Raphson at one load level, all in compiled code. Loads in the load frame
+    (Q's columns): ``pres`` marks prescribed components with values ``target``; free
+    components carry the external load ``Fz``. Updates the state in place. Returns
+    (status, iterations): status 1 converged, 0 iteration limit, −1 diverged or singular.
+    ``history`` (max_iterations+1) receives the relative residual of each iteration."""
+    scale = np.array([1.0, 1.0, 1.0 / L])
+    first = -1.0
+    zf = np.zeros(3)
+    z = np.zeros(3)
+    dzp = np.zeros(3)
+    Kz = np.zeros((3, 3))
+    rz = np.zeros(3)
+    kff = np.zeros((3, 3))
+    bf = np.zeros(3)
+    dz = np.zeros(3)
+    dH = np.zeros(3)
+    fidx = np.zeros(3, dtype=np.int64)
+    nf = 0
+    for i in range(3):
+        if not pres[i]:
+            fidx[nf] = i
+            nf += 1
+    for it in range(max_iterations + 1):
+        fmax, mmax, pmin = wheel_assemble(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r,
+                                          hub_rev, Xc, P_h, a_h, betas, H, d, phi_r, phi_h, A,
+                                          rhs, fl, fe, Ke, Kg, rg, hub_int)
+        for i in range(3):
+            zf[i] = Q[0, i] * hub_int[0] + Q[1, i] * hub_int[1] + Q[2, i] * hub_int[2]
+            z[i] = Q[0, i] * H[0] + Q[1, i] * H[1] + Q[2, i] * H[2]
+        norm = max(fmax, mmax / L)
+        fref = 1e-300
+        dmax = 0.0
+        for i in range(3):
+            if not pres[i]:
+                norm = max(norm, abs((Fz[i] - zf[i]) * scale[i]))
+                dzp[i] = 0.0
+            else:
+                dzp[i] = target[i] - z[i]
+                dmax = max(dmax, abs(dzp[i]))
+            fref = max(fref, abs(Fz[i] * scale[i]), abs(zf[i] * scale[i]))
+        rel = norm / fref
+        history[it] = rel
+        if not np.isfinite(rel) or pmin <= 1e-15:
+            return -1, it
+        if it > 0 and (rel <= tolerance or norm <= noise) and dmax <= 1e-12 * L:
+            return 1, it
+        if it == max_iterations:
+            return 0, it
+        if first < 0.0:
+            first = rel
+        elif rel > 1e8 * first and it > 3:
+            return -1, it
+        # load-frame tangent and residual
+        for i in range(3):
+            for j in range(3):
+                acc = 0.0
+                for p in range(3):
+                    for q in range(3):
+                        acc += Q[p, i] * Kg[p, q] * Q[q, j]
+                Kz[i, j] = acc
+            rz[i] = Q[0, i] * rg[0] + Q[1, i] * rg[1] + Q[2, i] * rg[2] + Fz[i]
+        for i in range(3):
+            dz[i] = dzp[i]
+        if nf > 0:
+            dg = 0.0
+            for a in range(nf):
+                bf[a] = rz[fidx[a]]
+                for j in range(3):
+                    if pres[j]:
+                        bf[a] -= Kz[fidx[a], j] * dzp[j]
+                for c in range(nf):
+                    kff[a, c] = Kz[fidx[a], fidx[c]]
+                dg = max(dg, abs(kff[a, a]))
+            for a in range(nf):  # tiny regularization: a free hub may be a mechanism
+                kff[a, a] += 1e-12 * dg + 1e-300
+            sol, ok = _solve_small(kff, bf, nf)
+            if not ok:
+                return -1, it
+            for a in range(nf):
+                dz[fidx[a]] = sol[a]
+        for i in range(3):
+            dH[i] = Q[i, 0] * dz[0] + Q[i, 1] * dz[1] + Q[i, 2] * dz[2]
+        wheel_update(betas, dH, A, rhs, d, phi_r, phi_h, rim_rev, hub_rev, x)
+        for i in range(3):
+            H[i] += dH[i]
+    return 0, max_iterations

@@ -1,0 +1,118 @@
+"""The beam model of one spring: nodes along the flexible part, section properties per element,
+and the joint data (pins, rigid offsets) the kernels need.
+
+Mesh: ``elements`` straight two-node elements, equally spaced in arc length between the clamp
+points ``s_rim`` and ``s_hub`` of the :class:`~inwheel.geometry.Spoke` (the rigid ends are not
+meshed: they are kinematic offsets). Each element takes the section height at its mid-arc
+(midpoint rule: O(h²) like the chord approximation of the curve). Rectangular section B × H:
+A = B·H, I = B·H³/12, shear area κA with κ = 5/6.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from inwheel.geometry.spoke import Spoke
+from inwheel.materials import Material
+
+FloatArray = NDArray[np.float64]
+
+SHEAR_COEFFICIENT = 5.0 / 6.0
+
+
+@dataclass(frozen=True)
+class BeamModel:
+    """One spring, meshed. Arrays: X0 (n+1, 2) node positions (mm, wheel frame of spring 0);
+    s (n+1,) their arc length from the rim keypoint; per element (n,): L0 chord length,
+    c0/s0 its direction cosines, EA (N), EI (N·mm²), GAs (N; inf without shear), height H and
+    width B (mm), ka/kb11/kb12 the local stiffness coefficients.
+    Joints: ``rim_revolute``/``hub_revolute``; ``a_r`` = X0[0] − rim pin, ``a_h`` = X0[n] −
+    hub pin, ``P_h`` the hub pin, ``Xc`` = X0[n] (the hub centre is the origin)."""
+
+    X0: FloatArray
+    s: FloatArray
+    L0: FloatArray
+    c0: FloatArray
+    s0: FloatArray
+    EA: FloatArray
+    EI: FloatArray
+    GAs: FloatArray
+    H: FloatArray
+    B: float
+    ka: FloatArray
+    kb11: FloatArray
+    kb12: FloatArray
+    rim_revolute: bool
+    hub_revolute: bool
+    a_r: FloatArray
+    a_h: FloatArray
+    P_h: FloatArray
+    Xc: FloatArray
+
+    @property
+    def n_elements(self) -> int:
+        return int(self.L0.shape[0])
+
+    @property
+    def n_dofs(self) -> int:
+        """Size of the spring's reduced system (interior + pins + 3 hub DOFs)."""
+        n = self.n_elements
+        return (1 if self.rim_revolute else 0) + 3 * (n - 1) + (1 if self.hub_revolute else 0) + 3
+
+
+def local_coefficients(L0: FloatArray, EA: FloatArray, EI: FloatArray,
+                       GAs: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """ka = EA/L0 and the Timoshenko bending coefficients kb11, kb12 (N·mm)."""
+    phi = np.where(np.isfinite(GAs), 12.0 * EI / (GAs * L0**2), 0.0)
+    ka = EA / L0
+    kb11 = EI * (4.0 + phi) / (L0 * (1.0 + phi))
+    kb12 = EI * (2.0 - phi) / (L0 * (1.0 + phi))
+    return ka, kb11, kb12
+
+
+def from_nodes(X0: FloatArray, EA: FloatArray, EI: FloatArray, GAs: FloatArray | None,
+               H: FloatArray | None = None, B: float = 1.0, s: FloatArray | None = None,
+               rim_revolute: bool = False, hub_revolute: bool = False,
+               rim_pin: FloatArray | None = None, hub_pin: FloatArray | None = None
+               ) -> BeamModel:
+    """A model from explicit nodes and per-element properties (hub centre at the origin)."""
+    X0 = np.ascontiguousarray(X0, dtype=float)
+    seg = np.diff(X0, axis=0)
+    L0 = np.linalg.norm(seg, axis=1)
+    if np.any(L0 <= 0):
+        raise ValueError("coincident beam nodes")
+    gas = np.full_like(L0, np.inf) if GAs is None else np.asarray(GAs, dtype=float)
+    EA = np.asarray(EA, dtype=float) * np.ones_like(L0)
+    EI = np.asarray(EI, dtype=float) * np.ones_like(L0)
+    gas = gas * np.ones_like(L0)
+    ka, kb11, kb12 = local_coefficients(L0, EA, EI, gas)
+    rp = X0[0] if rim_pin is None else np.asarray(rim_pin, dtype=float)
+    hp = X0[-1] if hub_pin is None else np.asarray(hub_pin, dtype=float)
+    if s is None:
+        s = np.concatenate([[0.0], np.cumsum(L0)])
+    return BeamModel(
+        X0=X0, s=np.asarray(s, dtype=float), L0=L0, c0=seg[:, 0] / L0, s0=seg[:, 1] / L0,
+        EA=EA, EI=EI, GAs=gas, H=np.ones_like(L0) if H is None else np.asarray(H, float), B=B,
+        ka=ka, kb11=kb11, kb12=kb12, rim_revolute=rim_revolute, hub_revolute=hub_revolute,
+        a_r=X0[0] - rp, a_h=X0[-1] - hp, P_h=hp.copy(), Xc=X0[-1].copy())
+
+
+def build_beam_model(spoke: Spoke, material: Material, elements: int,
+                     shear: bool = True) -> BeamModel:
+    """Mesh the flexible part of ``spoke`` with ``elements`` beam elements."""
+    s = np.linspace(spoke.s_rim, spoke.s_hub, elements + 1)
+    X0 = spoke.spline.point_at(s)
+    s_mid = 0.5 * (s[:-1] + s[1:])
+    H = spoke.height_at(s_mid)
+    B = spoke.width
+    A = B * H
+    EA = material.E * A
+    EI = material.E * B * H**3 / 12.0
+    GAs = material.G * SHEAR_COEFFICIENT * A if shear else None
+    return from_nodes(X0, EA, EI, GAs, H=H, B=B, s=s,
+                      rim_revolute=spoke.rim_joint == "revolute",
+                      hub_revolute=spoke.hub_joint == "revolute",
+                      rim_pin=spoke.rim_pin, hub_pin=spoke.hub_pin)

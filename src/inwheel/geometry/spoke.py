@@ -1,0 +1,214 @@
+"""One spring ("spoke"): keypoints from the thesis parametrization, centerline, height law,
+outline, and where the flexible part begins and ends at the joints.
+
+The spring is drawn in the wheel frame with its rim keypoint on +x (SPEC §2). Arc length s runs
+from the rim keypoint (s = 0) to the hub keypoint (s = length).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
+
+from inwheel.design import RELAXED, Design
+from inwheel.errors import GeometryError
+from inwheel.geometry.section import HeightLaw
+from inwheel.geometry.spline import Spline
+
+FloatArray = NDArray[np.float64]
+
+_SCAN = 4001  # samples used to locate clamp points before a root refinement
+
+
+@dataclass(frozen=True)
+class Spoke:
+    """A spring's geometry.
+
+    ``keypoints``: (k, 2) points the centerline interpolates (rim first), mm.
+    ``spline``: the centerline. ``height``: the section-height law. ``width``: B (mm).
+    ``rim_pin``/``hub_pin``: joint points (the keypoints), mm.
+    ``s_rim``/``s_hub``: arc length where the flexible part starts/ends: the spring between the
+    rim keypoint and ``s_rim`` (and between ``s_hub`` and the hub keypoint) is rigid — inside the
+    body's material for an embedded fixed joint, or within RJ of the pin for a revolute joint.
+    ``hub_joint``/``rim_joint``: "fixed" or "revolute".
+    """
+
+    keypoints: FloatArray
+    spline: Spline
+    height: HeightLaw
+    width: float
+    rim_pin: FloatArray
+    hub_pin: FloatArray
+    s_rim: float
+    s_hub: float
+    rim_joint: str
+    hub_joint: str
+    clamp: str
+
+    @property
+    def length(self) -> float:
+        """Centerline arc length, keypoint to keypoint (mm)."""
+        return self.spline.length
+
+    @property
+    def flexible_length(self) -> float:
+        """Arc length of the flexible part (mm)."""
+        return self.s_hub - self.s_rim
+
+    def height_at(self, s: ArrayLike) -> FloatArray:
+        """Section height (mm) at arc length s."""
+        return self.height(np.asarray(s, dtype=float) / self.length)
+
+    def centerline(self, n: int = 200) -> FloatArray:
+        """n points along the whole centerline, equally spaced in arc length, shape (n, 2)."""
+        return self.spline.sample(n)
+
+    def outline(self, n: int = 200, s0: float | None = None,
+                s1: float | None = None) -> FloatArray:
+        """The spring's outline (centerline ± H/2 along the normal) as a closed polygon,
+        counter-clockwise, shape (2n, 2): left side rim→hub then right side hub→rim."""
+        a = 0.0 if s0 is None else s0
+        b = self.length if s1 is None else s1
+        s = np.linspace(a, b, n)
+        c = self.spline.point_at(s)
+        nrm = self.spline.normal_at(s)
+        h = 0.5 * self.height_at(s)[:, None]
+        left = c + h * nrm
+        right = c - h * nrm
+        poly = np.concatenate([right, left[::-1]])
+        return poly if _signed_area(poly) > 0 else poly[::-1]
+
+    def mirrored(self) -> Spoke:
+        """Mirror image about the x axis (for symmetry tests)."""
+        flip = np.array([1.0, -1.0])
+        sp = self.spline
+        st = None if sp.start_tangent is None else np.asarray(sp.start_tangent) * flip
+        en = None if sp.end_tangent is None else np.asarray(sp.end_tangent) * flip
+        return Spoke(
+            keypoints=self.keypoints * flip,
+            spline=Spline(sp.points * flip, st, en, sp.tangent_scale),
+            height=self.height, width=self.width, rim_pin=self.rim_pin * flip,
+            hub_pin=self.hub_pin * flip, s_rim=self.s_rim, s_hub=self.s_hub,
+            rim_joint=self.rim_joint, hub_joint=self.hub_joint, clamp=self.clamp)
+
+
+def _signed_area(poly: FloatArray) -> float:
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def keypoints(design: Design) -> tuple[FloatArray, FloatArray | None, FloatArray | None, int]:
+    """Keypoints (rim → hub), start and end travel directions (None = relaxed end) and the
+    index of the dominating point, from the thesis parametrization (SPEC §2)."""
+    w, sp = design.wheel, design.spoke
+    phi = math.radians(sp.phi)
+    k1 = np.array([w.rim_radius, 0.0])
+    k3 = np.array([w.hub_radius * math.cos(phi), w.hub_radius * math.sin(phi)])
+    d13 = float(np.linalg.norm(k1 - k3))
+    if d13 < 1e-9 * w.rim_radius:
+        raise GeometryError("hub and rim keypoints coincide (a degenerate keypoint layout)",
+                            "spoke.phi")
+    if sp.via:
+        inner = [np.array(p, dtype=float) for p in sp.via]
+        dom = 1 + len(inner) // 2 if len(inner) % 2 else len(inner) // 2
+    else:
+        salpha = (k3[1] - k1[1]) / d13
+        calpha = (k1[0] - k3[0]) / d13
+        k2 = k3 + sp.length_fraction * (k1 - k3) + sp.offset * np.array([salpha, calpha])
+        inner = [k2]
+        dom = 1
+    pts = [k1, *inner, k3]
+    start = end = None
+    if sp.slope_rim != RELAXED:
+        a = math.radians(sp.slope_rim)
+        start = -np.array([math.cos(a), -math.sin(a)])  # leaves opposite the outward vector
+    if sp.slope_hub != RELAXED:
+        a = math.radians(sp.phi + sp.slope_hub)
+        end = np.array([-math.cos(a), -math.sin(a)])  # arrives along the outward vector
+    # a negative end slope: an extra keypoint at fraction S_R of the chord from that end
+    if sp.slope_rim < 0:
+        pts.insert(1, k1 + sp.extra_fraction * (k3 - k1))
+        dom += 1
+    if sp.slope_hub < 0:
+        pts.insert(len(pts) - 1, k3 + sp.extra_fraction * (k1 - k3))
+    return np.array(pts), start, end, dom
+
+
+def build_spoke(design: Design) -> Spoke:
+    """The spring of ``design`` with its clamp points; raises :class:`GeometryError`."""
+    pts, start, end, dom = keypoints(design)
+    spline = Spline(pts, start, end, design.spoke.tangent_scale)
+    total = spline.length
+    fr_dp = float(spline.arclength(spline.knots[dom])) / total
+    law = HeightLaw(design.spoke.heights.resolved(), fr_dp)
+    j, w = design.joints, design.wheel
+    s = np.linspace(0.0, total, _SCAN)
+    xy = spline.point_at(s)
+    r = np.hypot(xy[:, 0], xy[:, 1])
+
+    def first_exit(inside: FloatArray, fn: object) -> float:
+        """Arc length where the centerline first leaves the region ``inside`` (from s=0)."""
+        out = np.nonzero(~inside)[0]
+        if len(out) == 0:
+            raise GeometryError("the whole spring lies inside a joint region")
+        i = int(out[0])
+        if i == 0:
+            return 0.0
+        return float(brentq(fn, s[i - 1], s[i], xtol=1e-10))  # type: ignore[arg-type]
+
+    def last_exit(inside: FloatArray, fn: object) -> float:
+        out = np.nonzero(~inside)[0]
+        if len(out) == 0:
+            raise GeometryError("the whole spring lies inside a joint region")
+        i = int(out[-1])
+        if i == len(s) - 1:
+            return total
+        return float(brentq(fn, s[i], s[i + 1], xtol=1e-10))  # type: ignore[arg-type]
+
+    def radius(si: float) -> float:
+        p = spline.point_at(si)
+        return float(math.hypot(p[0], p[1]))
+
+    k1, k3 = pts[0], pts[-1]
+    # rim end
+    if design.joints.rim == "revolute":
+        d1 = np.linalg.norm(xy - k1, axis=1)
+        s_rim = first_exit(d1 < j.pin_radius,
+                           lambda si: float(np.linalg.norm(spline.point_at(si) - k1))
+                           - j.pin_radius)
+    elif j.clamp == "embedded":
+        if w.rim_body > w.rim_radius + 1e-9:
+            raise GeometryError(
+                f"the rim body's inner radius {w.rim_body} is larger than the rim keypoint "
+                f"radius {w.rim_radius}: the spring does not reach the rim",
+                "wheel.rim_body_radius")
+        tol = 1e-9 * w.rim_radius
+        s_rim = first_exit(r >= w.rim_body - tol, lambda si: radius(si) - w.rim_body)
+    else:
+        s_rim = 0.0
+    # hub end
+    if design.joints.hub == "revolute":
+        d3 = np.linalg.norm(xy - k3, axis=1)
+        s_hub = last_exit(d3 < j.pin_radius,
+                          lambda si: float(np.linalg.norm(spline.point_at(si) - k3))
+                          - j.pin_radius)
+    elif j.clamp == "embedded":
+        if w.hub_body < w.hub_radius - 1e-9:
+            raise GeometryError(
+                f"the hub body's radius {w.hub_body} is smaller than the hub keypoint radius "
+                f"{w.hub_radius}: the spring does not reach the hub", "wheel.hub_body_radius")
+        tol = 1e-9 * w.hub_radius
+        s_hub = last_exit(r <= w.hub_body + tol, lambda si: radius(si) - w.hub_body)
+    else:
+        s_hub = total
+    if s_hub - s_rim < 0.1 * total:
+        raise GeometryError(
+            f"only {s_hub - s_rim:.2f} mm of the {total:.2f} mm spring is flexible between the "
+            "joint regions; reduce the pin radius or the body radii")
+    return Spoke(keypoints=pts, spline=spline, height=law, width=design.wheel.width,
+                 rim_pin=k1, hub_pin=k3, s_rim=s_rim, s_hub=s_hub,
+                 rim_joint=design.joints.rim, hub_joint=design.joints.hub, clamp=j.clamp)
