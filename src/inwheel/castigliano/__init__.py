@@ -1,0 +1,27 @@
+"""Castigliano spring designer (SPEC §6): the analytic small-deflection energy method."""
+
+from __future__ import annotations
+
+from inwheel.castigliano.model import (
+    EnergyTerms,
+    PointLoad,
+    SectionLaw,
+    SpringDef,
+    SpringGeometry,
+    Support,
+    build_geometry,
+)
+from inwheel.castigliano.solve import SpringResult, StressProfile, analyze
+
+__all__ = [
+    "EnergyTerms",
+    "PointLoad",
+    "SectionLaw",
+    "SpringDef",
+    "SpringGeometry",
+    "SpringResult",
+    "StressProfile",
+    "Support",
+    "analyze",
+    "build_geometry",
+]

@@ -1,0 +1,106 @@
+"""``inwheel spring``: the Castigliano spring designer (SPEC §6) on a spring or assembly file.
+
+Parses, calls :mod:`inwheel.castigliano`, presents. No numerics here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from inwheel.errors import InputError
+
+log = logging.getLogger(__name__)
+
+OPTIMIZE_CHOICES = ("width", "thickness", "stiffness")
+
+
+def register(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "spring",
+        help="analytic spring designer (Castigliano): compliance, stress, shaping, assemblies",
+        description=(
+            "Small-deflection energy method for a planar spring through key points (SPEC §6), "
+            "or for springs in parallel between two rigid bodies. Prints the end compliance, "
+            "stiffness and stress; --optimize shapes the spring."),
+    )
+    p.add_argument("design", help="spring or assembly design file (TOML)")
+    p.add_argument("--optimize", choices=OPTIMIZE_CHOICES,
+                   help="width/thickness: shape that dimension for a nearly constant peak "
+                        "stress ([optimize.uniform_stress]); stiffness: key points and "
+                        "sections for the [optimize.stiffness] targets")
+    p.add_argument("--axial", action="store_true", help="add the axial energy term")
+    p.add_argument("--shear", action="store_true", help="add the shear energy term")
+    p.add_argument("--plot", metavar="FILE", help="write a figure (PNG, SVG or PDF)")
+    p.add_argument("--json", metavar="FILE", help="write the results as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from inwheel.castigliano import report
+    from inwheel.castigliano.assembly import analyze_assembly
+    from inwheel.castigliano.design_file import load_design
+    from inwheel.castigliano.shaping import (
+        ShapedDimension,
+        UniformStressSettings,
+        optimize_stiffness,
+        shape_for_uniform_stress,
+    )
+    from inwheel.castigliano.solve import analyze
+
+    design = load_design(args.design)
+    terms = design.terms
+    if args.axial or args.shear:
+        terms = replace(terms, axial=terms.axial or args.axial, shear=terms.shear or args.shear)
+    out: dict[str, Any]
+    if design.assembly is not None:
+        if args.optimize:
+            raise InputError("--optimize works on a single [spring] file, not an assembly",
+                             "--optimize")
+        ares = analyze_assembly(design.assembly, terms)
+        print(report.assembly_table(ares))
+        out = report.assembly_summary(ares)
+        if args.plot:
+            from inwheel.castigliano.plot import plot_assembly
+
+            print(f"plot: {plot_assembly(design.assembly, ares, args.plot)}")
+    else:
+        spring = design.spring
+        assert spring is not None
+        before = None
+        extra: dict[str, Any] | None = None
+        if args.optimize in ("width", "thickness"):
+            st = design.optimize.uniform_stress or UniformStressSettings()
+            st = replace(st, dimension=ShapedDimension(args.optimize))
+            shaped = shape_for_uniform_stress(spring, st, terms)
+            res, before = shaped.result, shaped.before
+            print(report.uniform_stress_table(shaped))
+            extra = report.uniform_stress_summary(shaped)
+        elif args.optimize == "stiffness":
+            if design.optimize.stiffness is None:
+                raise InputError("--optimize stiffness needs an [optimize.stiffness] table with "
+                                 "targets (kx, ky, krot) and variables", "optimize.stiffness")
+            opt = optimize_stiffness(spring, design.optimize.stiffness,
+                                     design.optimize.variables, terms)
+            res, before = opt.result, opt.before
+            print(report.stiffness_table(opt))
+            extra = report.stiffness_summary(opt)
+        else:
+            res = analyze(spring, terms)
+        print(report.spring_table(res))
+        out = report.spring_summary(res)
+        if extra is not None:
+            out["optimization"] = extra
+        if args.plot:
+            from inwheel.castigliano.plot import plot_spring
+
+            print(f"plot: {plot_spring(res, args.plot, before=before)}")
+    if args.json:
+        path = Path(args.json)
+        path.write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
+        print(f"json: {path}")
+    return 0
