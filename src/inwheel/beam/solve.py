@@ -100,13 +100,14 @@ def _rot3(angle: float) -> FloatArray:
 def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 1,
                 max_iterations: int = 30, tolerance: float = 1e-9, max_cuts: int = 12,
                 length_scale: float | None = None, load_unit: str = "",
-                load_scale: float = 1.0, spoke_angles: FloatArray | None = None
-                ) -> HubSolution:
+                load_scale: float = 1.0, spoke_angles: FloatArray | None = None,
+                grow: bool = True) -> HubSolution:
     """Solve the wheel for ``load`` by Newton–Raphson with load stepping.
 
     ``length_scale`` (mm) converts moments to forces in the residual norm (default: the
     largest node radius). ``load_unit``/``load_scale`` only word the error message
-    (the last converged load = factor × ``load_scale`` ``load_unit``).
+    (the last converged load = factor × ``load_scale`` ``load_unit``). ``grow``: let the
+    increment grow after quickly converged steps (off for evenly spaced curve points).
     """
     n = model.n_elements
     m = model.n_dofs
@@ -167,7 +168,7 @@ def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 
             records.append(StepRecord(lam, len(hist) - 1, tuple(hist)))
             zf = Q.T @ hub_int
             path.append((float((Q.T @ H)[0]), float(zf[0])))
-            if len(hist) - 1 <= 4:
+            if grow and len(hist) - 1 <= 4:
                 dlam = min(1.0, dlam * 1.5)
         else:
             d[...], phi_r[...], phi_h[...], H[...] = saved

@@ -44,6 +44,7 @@ class Spline:
     _cs: CubicSpline = field(init=False, repr=False, compare=False)
     _t_table: FloatArray = field(init=False, repr=False, compare=False)
     _s_table: FloatArray = field(init=False, repr=False, compare=False)
+    _dtds: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         pts = np.asarray(self.points, dtype=float)
@@ -85,6 +86,7 @@ class Spline:
         speed = np.linalg.norm(cs(tq.ravel(), 1), axis=1).reshape(tq.shape)
         ds = half * (speed @ _GL_W)
         object.__setattr__(self, "_t_table", edges)
+        object.__setattr__(self, "_dtds", 1.0 / np.linalg.norm(cs(edges, 1), axis=1))
         object.__setattr__(self, "_s_table", np.concatenate([[0.0], np.cumsum(ds)]))
 
     # -- parameter space -------------------------------------------------------------------
@@ -117,7 +119,15 @@ class Spline:
     def param_at(self, s: ArrayLike) -> FloatArray:
         """Parameter t at arc length s (mm), by Newton on s(t) (converged to ~1e-12 mm)."""
         ss = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
-        t = np.interp(ss, self._s_table, self._t_table)
+        # cubic Hermite guess from the table (dt/ds = 1/|x'(t)| at the table points),
+        # then Newton: usually one step reaches round-off
+        st, tt, dtds = self._s_table, self._t_table, self._dtds
+        i = np.clip(np.searchsorted(st, ss, side="right") - 1, 0, len(st) - 2)
+        h = st[i + 1] - st[i]
+        u = (ss - st[i]) / h
+        h00, h10 = (1 + 2 * u) * (1 - u) ** 2, u * (1 - u) ** 2
+        h01, h11 = u * u * (3 - 2 * u), u * u * (u - 1)
+        t = h00 * tt[i] + h10 * h * dtds[i] + h01 * tt[i + 1] + h11 * h * dtds[i + 1]
         for _ in range(8):
             err = self.arclength(t) - ss
             speed = np.linalg.norm(self._cs(t, 1), axis=1)

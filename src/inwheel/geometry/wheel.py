@@ -59,26 +59,37 @@ class WheelGeometry:
         return [base @ rotation(a).T for a in self.spoke_angles()]
 
 
-def _segments_cross(poly: FloatArray) -> tuple[int, int] | None:
-    """First pair of non-adjacent crossing edges of a closed polygon, else None."""
-    a = poly
-    b = np.roll(poly, -1, axis=0)
-    n = len(a)
+def _outline_overlap(spoke: Spoke) -> float | None:
+    """Arc length where two distant parts of the spring's outline overlap (the section
+    footprints of centerline points far apart along the arc intersect), else None."""
+    n = max(200, int(spoke.length / 0.25))
+    s = np.linspace(0.0, spoke.length, n)
+    c = spoke.spline.point_at(s)
+    h = spoke.height_at(s)
+    hmax = float(h.max())
+    pairs = cKDTree(c).query_pairs(hmax, output_type="ndarray")
+    if len(pairs) == 0:
+        return None
+    i, j = pairs[:, 0], pairs[:, 1]
+    far = np.abs(s[i] - s[j]) > 2.0 * hmax
+    dist = np.linalg.norm(c[i] - c[j], axis=1)
+    hit = far & (dist < 0.5 * (h[i] + h[j]))
+    return float(s[i[hit][0]]) if np.any(hit) else None
 
-    def orient(p: FloatArray, q: FloatArray, r: FloatArray) -> FloatArray:
-        return np.asarray((q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1])
-                          - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0]))
 
-    A, B = a[:, None, :], b[:, None, :]
-    C, D = a[None, :, :], b[None, :, :]
-    o1, o2 = orient(A, B, C), orient(A, B, D)
-    o3, o4 = orient(C, D, A), orient(C, D, B)
-    cross = (o1 * o2 < 0) & (o3 * o4 < 0)
-    idx = np.arange(n)
-    gap = np.abs(idx[:, None] - idx[None, :])
-    cross &= (gap > 1) & (gap < n - 1)
-    hits = np.argwhere(np.triu(cross))
-    return (int(hits[0, 0]), int(hits[0, 1])) if len(hits) else None
+def _polyline_distance(points: FloatArray, poly: FloatArray, tree: cKDTree) -> FloatArray:
+    """Distance from each point to the closed polygon ``poly`` (exact point-to-segment on the
+    two edges beside the nearest vertex)."""
+    _, k = tree.query(points)
+    n = len(poly)
+    best = np.full(len(points), np.inf)
+    for a_idx, b_idx in ((k, (k + 1) % n), ((k - 1) % n, k)):
+        a, b = poly[a_idx], poly[b_idx]
+        ab = b - a
+        t = np.clip(np.einsum("ij,ij->i", points - a, ab)
+                    / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * ab), axis=1))
+    return best
 
 
 def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
@@ -86,7 +97,7 @@ def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
     spring outside the annulus, a self-crossing outline or springs too close."""
     spoke = build_spoke(design)
     w = design.wheel
-    n_s = 801
+    n_s = 401
     s = np.linspace(0.0, spoke.length, n_s)
     c = spoke.spline.point_at(s)
     r = np.hypot(c[:, 0], c[:, 1])
@@ -113,31 +124,31 @@ def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
                 f"the spring's outline crosses itself at {s[i_k]:.2f} mm along it: the "
                 f"centerline's bend radius {1 / abs(kappa[i_k]):.3f} mm is smaller than half "
                 f"the section height {half[i_k]:.3f} mm; thin the section or smooth the shape")
-        hit = _segments_cross(spoke.outline(300))
-        if hit is not None:
+        where = _outline_overlap(spoke)
+        if where is not None:
             raise GeometryError(
-                "the spring's outline crosses itself (its two sides meet); thin the section or "
-                "open the spring's bend")
+                f"the spring's outline crosses itself near {where:.2f} mm along it (two parts "
+                "of the spring overlap); thin the section or open the spring's bend")
     clearance = math.inf
     if w.n_spokes > 1:
-        poly = spoke.outline(600)
-        # densify the outline's edges so the point-set distance resolves the gap to ~0.05 mm
-        seg = np.roll(poly, -1, axis=0) - poly
-        steps = np.maximum(1, np.ceil(np.linalg.norm(seg, axis=1) / 0.05).astype(int))
-        dense = np.concatenate([poly[i] + np.outer(np.arange(k) / k, seg[i])
-                                for i, k in enumerate(steps)])
-        rr = np.hypot(dense[:, 0], dense[:, 1])
-        free = dense[(rr > w.hub_body + 1e-9) & (rr < w.rim_body - 1e-9)]
-        if len(free):
-            other = free @ rotation(2.0 * math.pi / w.n_spokes).T
-            dist, _ = cKDTree(free).query(other)
-            clearance = float(np.min(dist))
-            # crossing outlines: a point of one inside the other polygon
+        poly = spoke.outline(max(200, int(spoke.length / 0.5)))
+        rr = np.hypot(poly[:, 0], poly[:, 1])
+        in_free = (rr > w.hub_body + 1e-9) & (rr < w.rim_body - 1e-9)
+        # the neighbour's outline, finely sampled (0.1 mm), against this one's edges
+        fine = spoke.outline(max(400, int(spoke.length / 0.1)))
+        other = fine @ rotation(2.0 * math.pi / w.n_spokes).T
+        ro = np.hypot(other[:, 0], other[:, 1])
+        o_free = other[(ro > w.hub_body + 1e-9) & (ro < w.rim_body - 1e-9)]
+        if len(o_free) and np.any(in_free):
+            dist = _polyline_distance(o_free, poly, cKDTree(poly))
+            # only distances to the part of this spring in the free annulus count
+            _, kk = cKDTree(poly).query(o_free)
+            dist = dist[in_free[kk]]
+            clearance = float(dist.min()) if len(dist) else math.inf
             if check and clearance >= w.min_clearance:
                 from matplotlib.path import Path as MplPath
 
-                inside = MplPath(poly).contains_points(other)
-                if np.any(inside):
+                if np.any(MplPath(poly).contains_points(o_free)):
                     clearance = 0.0
         if check and clearance < w.min_clearance:
             raise GeometryError(

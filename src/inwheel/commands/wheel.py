@@ -1,0 +1,169 @@
+"""``inwheel check``, ``inwheel analyze`` and ``inwheel import``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from inwheel.errors import InputError
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "check", help="validate a design file and print its derived geometry",
+        description="Validate a design file (fields and geometry) and print the derived "
+                    "geometry: keypoints, spring length, clamp points, clearance.")
+    p.add_argument("design", help="design file (TOML)")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser(
+        "analyze", help="large-deflection stiffness, fluctuation and stress of a wheel",
+        description="Analyse a wheel: stiffness K at several load angles across half a spring "
+                    "pitch, fluctuation, peak stress and where it sits, force–travel curve, "
+                    "stored energy, torsional stiffness. Options override the design file.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("design", help="design file (TOML)")
+    p.add_argument("--angles", type=int, help="number of load angles (0 … 180/N_SPK deg)")
+    p.add_argument("--hub", choices=["locked", "free"],
+                   help="hub rotation: locked (thesis ANSYS model) or free (bearing)")
+    p.add_argument("--load", type=float, help="load value (N for force, mm for displacement)")
+    p.add_argument("--clamp", choices=["keypoint", "embedded"],
+                   help="fixed-joint clamping: at the keypoint, or where the spring leaves "
+                        "the hub/rim material")
+    p.add_argument("--elements", type=int, help="elements per spring (overrides mesh.elements)")
+    p.add_argument("--solver", default="beam", help="solver: beam (built-in)")
+    p.add_argument("--no-curve", action="store_true", help="skip the force–travel curve")
+    p.add_argument("--json", metavar="FILE", help="write the results as JSON")
+    p.add_argument("--plot", metavar="FILE", help="write the picture (.png, .svg, .pdf)")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser(
+        "import", help="convert the thesis program's parameter files to a design file",
+        description="Read the thesis program's NAME=value parameter files (PARAMS.DAT, "
+                    "MAT2ANS.DAT, ...; later files override earlier ones) and write a design "
+                    "file. Missing names take the fixed-joint hand-truck values; joints use "
+                    "the thesis macro's bands (hub body 1.05·R_H, rim body 0.99·R_R, "
+                    "embedded clamp).")
+    p.add_argument("params", nargs="+", help="parameter files")
+    p.add_argument("--out", required=True, help="design file to write (TOML)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(func=cmd_import)
+
+
+def _check_out(path: str | None, flag: str) -> None:
+    if path is None:
+        return
+    parent = Path(path).resolve().parent
+    if not parent.is_dir():
+        raise InputError(f"folder {parent} does not exist", flag)
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from inwheel.design import load_design
+    from inwheel.geometry import build_wheel
+
+    d = load_design(args.design)
+    g = build_wheel(d)
+    sp = g.spoke
+    print(f"{d.name}: valid design ({d.wheel.n_spokes} springs, joints rim={d.joints.rim} "
+          f"hub={d.joints.hub}, clamp={d.joints.clamp})")
+    for i, p in enumerate(sp.keypoints):
+        print(f"  keypoint {i}: ({p[0]:9.3f}, {p[1]:9.3f}) mm  r = {math.hypot(*p):.3f}")
+    print(f"  spring length        {sp.length:9.3f} mm (flexible {sp.flexible_length:.3f} mm, "
+          f"from s = {sp.s_rim:.3f} to {sp.s_hub:.3f})")
+    print(f"  dominating point at  {sp.height.fr_dp:9.4f} of the length")
+    h = d.spoke.heights.resolved()
+    print("  heights (mm)         " + "  ".join(f"{v:.3f}" for v in h)
+          + "  (rim, rim-mid, mid, hub-mid, hub)")
+    print(f"  centerline radius    {g.min_radius:.3f} … {g.max_radius:.3f} mm "
+          f"(annulus {d.wheel.hub_radius} … {d.wheel.rim_radius})")
+    gap = "n/a (one spring)" if math.isinf(g.clearance) else f"{g.clearance:.3f} mm"
+    print(f"  clearance            {gap} (minimum {d.wheel.min_clearance} mm)")
+    print(f"  material             {d.material.name}: E = {d.material.E:g} MPa, "
+          f"nu = {d.material.nu:g}")
+    return 0
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from inwheel.analysis import analyze, override, prepare
+    from inwheel.design import load_design
+
+    if args.solver != "beam":
+        raise InputError(f"unknown solver {args.solver!r}; available: beam", "--solver")
+    _check_out(args.json, "--json")
+    _check_out(args.plot, "--plot")
+    if args.plot and Path(args.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise InputError("plot file must end in .png, .svg or .pdf", "--plot")
+    if args.angles is not None and args.angles < 1:
+        raise InputError(f"must be at least 1, got {args.angles}", "--angles")
+    if args.elements is not None and args.elements < 2:
+        raise InputError(f"must be at least 2, got {args.elements}", "--elements")
+    d = load_design(args.design)
+    d = override(d, angles=args.angles, hub_rotation=args.hub, load=args.load,
+                 clamp=args.clamp, elements=args.elements)
+    from inwheel.design import validate
+
+    validate(d)
+    resp = analyze(d, curve=not args.no_curve)
+    print_response(resp)
+    if args.json:
+        Path(args.json).write_text(json.dumps(resp.to_json(), indent=2) + "\n", "utf-8")
+        print(f"wrote {args.json}")
+    if args.plot:
+        from inwheel.plot import analysis_figure, save_figure
+
+        save_figure(analysis_figure(resp, prepare(d).geometry), args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def print_response(r: Any) -> None:
+    unit = "N" if r.load_type == "force" else "mm"
+    print(f"{r.design}: {r.solver} solver, {r.elements_per_spring} elements per spring, "
+          f"hub rotation {r.hub_rotation}, clamp {r.clamp}, joints rim={r.joints[0]} "
+          f"hub={r.joints[1]}")
+    print(f"load: {r.load_type} {r.load_value:g} {unit} at {r.load_direction_deg:g} deg")
+    print()
+    print("  angle (deg)   K (N/mm)   travel (mm)   peak stress (MPa)")
+    for a, k, t, s in zip(r.angles_deg, r.stiffness_N_per_mm, r.travel_mm,
+                          r.max_stress_by_angle_MPa, strict=True):
+        print(f"  {a:11.3f}  {k:9.3f}  {t:12.4f}  {s:18.2f}")
+    print()
+    tgt = "" if r.target_stiffness is None else f"   (target {r.target_stiffness:g})"
+    print(f"  mean stiffness        {r.mean_stiffness:10.3f} N/mm{tgt}")
+    print(f"  fluctuation           {100 * r.fluctuation:10.4f} %   ((max-min)/mean)")
+    ds = ""
+    if r.design_stress is not None:
+        ds = f"   vs design stress {r.design_stress:g} MPa (ratio {r.stress_ratio:.3f})"
+    print(f"  peak stress           {r.max_stress_MPa:10.2f} MPa{ds}")
+    print(f"    at spring {r.max_stress_spoke}, {r.max_stress_s_mm:.2f} mm from the rim "
+          f"keypoint (of {r.spring_length_mm:.2f}), load angle {r.max_stress_angle_deg:.3f} deg")
+    if r.max_load_stress_MPa is not None:
+        print(f"  at max load {r.curve_limit:g} {unit}:   {r.max_load_stress_MPa:10.2f} MPa, "
+              f"travel {r.curve[-1, 0]:.3f} mm")
+    print(f"  stored energy         {r.stored_energy_mJ:10.2f} mJ")
+    if r.torsional_stiffness_ccw is not None:
+        print(f"  torsional stiffness   {r.torsional_stiffness_ccw / 1000:10.3f} N·m/rad ccw, "
+              f"{r.torsional_stiffness_cw / 1000:.3f} N·m/rad cw")
+    print(f"  converged: {'yes' if r.converged else 'NO'} ({r.newton_iterations} Newton "
+          f"iterations, {r.step_cuts} step cuts, {1000 * r.wall_s:.1f} ms)")
+
+
+def cmd_import(args: argparse.Namespace) -> int:
+    from inwheel.design import save_design
+    from inwheel.geometry import build_wheel
+    from inwheel.thesis_import import design_from_params, read_params
+
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise InputError(f"{out} exists; pass --force to overwrite", "--out")
+    _check_out(args.out, "--out")
+    d = design_from_params(read_params(args.params), name=out.stem)
+    build_wheel(d)
+    save_design(d, out)
+    print(f"wrote {out} ({d.wheel.n_spokes} springs, joints rim={d.joints.rim} "
+          f"hub={d.joints.hub})")
+    return 0
