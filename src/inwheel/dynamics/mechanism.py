@@ -1,0 +1,375 @@
+"""The mechanism wheel of thesis chapter 3 (SPEC §9): its description and TOML file format.
+
+A rim pinned to ground (one rotation Ω), a hub with three planar DOF relative to the rim
+(X, Y, Ψ), and ``chains`` two-link arm chains from hub to rim, equally spaced, with a torsional
+spring and damper at each knee. Everything here is SI: m, kg, kg·m², s, N·m/rad, rad.
+
+The thesis does not give masses or inertias; :data:`DEFAULT_MASSES` documents the set bundled
+here (aluminium parts of stated size). They are inputs: change them in the TOML file.
+
+TOML layout (all keys optional; unit suffixes are part of the key names)::
+
+    [mechanism]
+    name = "wheelchair RPS"
+    chains = 3
+    hub_radius_m = 0.050        # r: hub attachment radius
+    rim_radius_m = 0.240        # R: rim attachment radius
+    link1_length_m = 0.13435    # l1: hub-side link
+    link2_length_m = 0.13435    # l2: rim-side link
+    knee_bend = "positive"      # sign of the assembled knee angle ("positive" | "negative")
+    gravity_m_per_s2 = 9.81
+
+    [knee]
+    stiffness_Nm_per_rad = 20.0
+    damping_Nms_per_rad = 4.0
+    rest_angle_deg = 90.0
+
+    [hub]    mass_kg, inertia_kgm2
+    [rim]    mass_kg, inertia_kgm2
+    [link1]  mass_kg, inertia_kgm2, com_fraction   (CoM at com_fraction·l from its hub end)
+    [link2]  mass_kg, inertia_kgm2, com_fraction   (CoM at com_fraction·l from the knee)
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+from typing import Any, Literal
+
+from inwheel.errors import InputError
+
+log = logging.getLogger(__name__)
+
+KneeBend = Literal["positive", "negative"]
+
+# --- the bundled default masses (the thesis gives none) ------------------------------------
+ALUMINIUM_DENSITY = 2700.0  # kg/m³, 6061-T6 (ASM Handbook vol. 2)
+ARM_SECTION_W = 0.020  # m, in-plane width of an arm bar
+ARM_SECTION_T = 0.010  # m, out-of-plane thickness of an arm bar
+HUB_DISC_RADIUS = 0.060  # m, hub modelled as a solid aluminium disc
+HUB_DISC_THICKNESS = 0.025  # m
+RIM_MASS = 1.2  # kg, a 24" wheelchair rim with hand rim and tyre, as a thin ring
+RIM_RING_RADIUS = 0.26  # m, radius of gyration of that ring
+
+
+def _bar(length: float) -> tuple[float, float]:
+    """Mass (kg) and in-plane inertia about the CoM (kg·m²) of an aluminium arm bar."""
+    m = ALUMINIUM_DENSITY * length * ARM_SECTION_W * ARM_SECTION_T
+    return m, m * (length**2 + ARM_SECTION_W**2) / 12.0
+
+
+def _disc() -> tuple[float, float]:
+    m = ALUMINIUM_DENSITY * math.pi * HUB_DISC_RADIUS**2 * HUB_DISC_THICKNESS
+    return m, 0.5 * m * HUB_DISC_RADIUS**2
+
+
+DEFAULT_MASSES = (
+    "hub: solid aluminium disc r = 60 mm, 25 mm thick (0.763 kg); arms: aluminium bars "
+    "20 mm x 10 mm section, l = 134.35 mm (0.0725 kg each, uniform, CoM at mid-length); "
+    "rim: 1.2 kg thin ring at 0.26 m (wheelchair rim, hand rim and tyre); "
+    "aluminium density 2700 kg/m3. The thesis gives no masses: these are this project's."
+)
+
+
+@dataclass(frozen=True)
+class Body:
+    """Rigid-body inertia of one part: ``mass`` (kg), ``inertia`` about its CoM (kg·m²).
+
+    ``com_fraction``: for an arm, where along the link (0 = its proximal pin, 1 = distal pin)
+    its CoM sits; unused for hub and rim (CoM at their centres).
+    """
+
+    mass: float
+    inertia: float
+    com_fraction: float = 0.5
+
+
+def _default_body(kind: str, length: float = 0.13435) -> Body:
+    if kind == "hub":
+        m, i = _disc()
+        return Body(m, i)
+    if kind == "rim":
+        return Body(RIM_MASS, RIM_MASS * RIM_RING_RADIUS**2)
+    m, i = _bar(length)
+    return Body(m, i)
+
+
+@dataclass(frozen=True)
+class Mechanism:
+    """The rotating mechanism wheel (SPEC §9, thesis Table 3.1 defaults). SI units.
+
+    Coordinates ``q = [X, Y, Ψ, Ω, θ1, θ2, …]`` (length 4 + 2·chains): hub centre X, Y (m,
+    ground frame), hub rotation Ψ relative to the rim, rim rotation Ω, then per chain the first
+    link's angle relative to the hub frame and the knee angle of the second link relative to
+    the first (rad).
+    """
+
+    chains: int = 3
+    hub_radius: float = 0.050  # r, m
+    rim_radius: float = 0.240  # R, m
+    link1_length: float = 0.13435  # l1, m
+    link2_length: float = 0.13435  # l2, m
+    knee_stiffness: float = 20.0  # k, N·m/rad
+    knee_damping: float = 4.0  # c, N·m·s/rad
+    knee_rest_angle: float = math.pi / 2  # Φ, rad
+    knee_bend: KneeBend = "positive"
+    gravity: float = 9.81  # m/s², acts along −Y
+    hub: Body = _default_body("hub")
+    rim: Body = _default_body("rim")
+    link1: Body = _default_body("link")
+    link2: Body = _default_body("link")
+    name: str = "mechanism"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.chains, int) or isinstance(self.chains, bool) or self.chains < 1:
+            raise InputError(f"must be an integer >= 1, got {self.chains!r}", "mechanism.chains")
+        for fname, key in (("hub_radius", "mechanism.hub_radius_m"),
+                           ("rim_radius", "mechanism.rim_radius_m"),
+                           ("link1_length", "mechanism.link1_length_m"),
+                           ("link2_length", "mechanism.link2_length_m")):
+            v = getattr(self, fname)
+            if not (math.isfinite(v) and v > 0):
+                raise InputError(f"must be a length > 0 m, got {v!r}", key)
+        if not self.rim_radius > self.hub_radius:
+            raise InputError(
+                f"rim radius R = {self.rim_radius} m must exceed hub radius r = "
+                f"{self.hub_radius} m", "mechanism.rim_radius_m")
+        gap = self.rim_radius - self.hub_radius
+        l1, l2 = self.link1_length, self.link2_length
+        if l1 + l2 <= gap:
+            raise InputError(
+                f"the chains cannot close: l1 + l2 = {l1 + l2:.6g} m must exceed R - r = "
+                f"{gap:.6g} m (links too short for hub radius {self.hub_radius} m and rim "
+                f"radius {self.rim_radius} m)", "mechanism.link1_length_m")
+        if abs(l1 - l2) >= gap:
+            raise InputError(
+                f"the chains cannot close: |l1 - l2| = {abs(l1 - l2):.6g} m must be less than "
+                f"R - r = {gap:.6g} m", "mechanism.link2_length_m")
+        if not (math.isfinite(self.knee_stiffness) and self.knee_stiffness >= 0):
+            raise InputError(f"must be >= 0 N·m/rad, got {self.knee_stiffness!r}",
+                             "knee.stiffness_Nm_per_rad")
+        if not (math.isfinite(self.knee_damping) and self.knee_damping >= 0):
+            raise InputError(f"must be >= 0 N·m·s/rad, got {self.knee_damping!r}",
+                             "knee.damping_Nms_per_rad")
+        if not math.isfinite(self.knee_rest_angle):
+            raise InputError(f"must be finite, got {self.knee_rest_angle!r}",
+                             "knee.rest_angle_deg")
+        if self.knee_bend not in ("positive", "negative"):
+            raise InputError(f"must be 'positive' or 'negative', got {self.knee_bend!r}",
+                             "mechanism.knee_bend")
+        if not (math.isfinite(self.gravity) and self.gravity >= 0):
+            raise InputError(f"must be >= 0 m/s², got {self.gravity!r}",
+                             "mechanism.gravity_m_per_s2")
+        for part in ("hub", "rim", "link1", "link2"):
+            b: Body = getattr(self, part)
+            if not (math.isfinite(b.mass) and b.mass >= 0):
+                raise InputError(f"mass must be >= 0 kg, got {b.mass!r}", f"{part}.mass_kg")
+            if not (math.isfinite(b.inertia) and b.inertia >= 0):
+                raise InputError(f"inertia must be >= 0 kg·m², got {b.inertia!r}",
+                                 f"{part}.inertia_kgm2")
+            if not (0.0 <= b.com_fraction <= 1.0):
+                raise InputError(f"com_fraction must be in [0, 1], got {b.com_fraction!r}",
+                                 f"{part}.com_fraction")
+        if self.hub.mass <= 0:
+            raise InputError(f"the hub needs a mass > 0 kg, got {self.hub.mass!r}",
+                             "hub.mass_kg")
+        if self.rim.inertia <= 0:
+            raise InputError(f"the rim needs an inertia > 0 kg·m², got {self.rim.inertia!r}",
+                             "rim.inertia_kgm2")
+
+    # -- convenience ------------------------------------------------------------------------
+    @property
+    def n_coords(self) -> int:
+        return 4 + 2 * self.chains
+
+    @property
+    def knee_sign(self) -> float:
+        return 1.0 if self.knee_bend == "positive" else -1.0
+
+    def with_(self, **changes: Any) -> Mechanism:
+        """A copy with fields replaced (validated again)."""
+        return replace(self, **changes)
+
+    def with_arm_mass_factor(self, factor: float) -> Mechanism:
+        """Both arm links' masses and inertias scaled by ``factor`` (CoM unchanged)."""
+        if not (math.isfinite(factor) and factor >= 0):
+            raise InputError(f"must be >= 0, got {factor!r}", "arm_mass_factor")
+        return replace(
+            self,
+            link1=replace(self.link1, mass=self.link1.mass * factor,
+                          inertia=self.link1.inertia * factor),
+            link2=replace(self.link2, mass=self.link2.mass * factor,
+                          inertia=self.link2.inertia * factor),
+        )
+
+    def total_mass(self) -> float:
+        return self.hub.mass + self.rim.mass + self.chains * (self.link1.mass + self.link2.mass)
+
+
+# --- TOML ---------------------------------------------------------------------------------
+_MECH_KEYS: dict[str, tuple[str, float]] = {
+    # toml key -> (field, scale to SI)
+    "chains": ("chains", 1.0),
+    "hub_radius_m": ("hub_radius", 1.0),
+    "rim_radius_m": ("rim_radius", 1.0),
+    "link1_length_m": ("link1_length", 1.0),
+    "link2_length_m": ("link2_length", 1.0),
+    "gravity_m_per_s2": ("gravity", 1.0),
+}
+_KNEE_KEYS: dict[str, tuple[str, float]] = {
+    "stiffness_Nm_per_rad": ("knee_stiffness", 1.0),
+    "damping_Nms_per_rad": ("knee_damping", 1.0),
+    "rest_angle_deg": ("knee_rest_angle", math.pi / 180.0),
+}
+_BODY_KEYS = {"mass_kg": "mass", "inertia_kgm2": "inertia", "com_fraction": "com_fraction"}
+_SECTIONS = ("mechanism", "knee", "hub", "rim", "link1", "link2", "simulation")
+
+
+def _number(value: Any, field: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(f"must be a number, got {value!r}", field)
+    return float(value)
+
+
+def _unknown(key: str, valid: list[str], section: str) -> InputError:
+    return InputError(f"unknown key {key!r}; valid keys: {', '.join(sorted(valid))}",
+                      f"{section}.{key}")
+
+
+def mechanism_from_dict(data: Mapping[str, Any]) -> Mechanism:
+    """Build a :class:`Mechanism` from parsed TOML (see the module docstring for the layout)."""
+    for sec in data:
+        if sec not in _SECTIONS:
+            raise InputError(f"unknown section [{sec}]; valid: {', '.join(_SECTIONS)}", sec)
+        if not isinstance(data[sec], Mapping):
+            raise InputError(f"must be a table [{sec}], got {data[sec]!r}", sec)
+    kw: dict[str, Any] = {}
+    mech = data.get("mechanism", {})
+    for key, value in mech.items():
+        if key == "name":
+            kw["name"] = str(value)
+        elif key == "knee_bend":
+            kw["knee_bend"] = value
+        elif key == "chains":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise InputError(f"must be an integer >= 1, got {value!r}", "mechanism.chains")
+            kw["chains"] = value
+        elif key in _MECH_KEYS:
+            f, s = _MECH_KEYS[key]
+            kw[f] = _number(value, f"mechanism.{key}") * s
+        else:
+            raise _unknown(key, [*_MECH_KEYS, "name", "knee_bend"], "mechanism")
+    for key, value in data.get("knee", {}).items():
+        if key not in _KNEE_KEYS:
+            raise _unknown(key, list(_KNEE_KEYS), "knee")
+        f, s = _KNEE_KEYS[key]
+        kw[f] = _number(value, f"knee.{key}") * s
+    defaults: dict[str, Any] = {f.name: f.default for f in fields(Mechanism)}
+    l1 = float(kw.get("link1_length", defaults["link1_length"]))
+    l2 = float(kw.get("link2_length", defaults["link2_length"]))
+    for part, length in (("hub", 0.0), ("rim", 0.0), ("link1", l1), ("link2", l2)):
+        body_sec: Mapping[str, Any] | None = data.get(part)
+        if body_sec is None:
+            if part.startswith("link") and abs(length - 0.13435) > 1e-12:
+                m, i = _bar(float(length))  # default bar of the actual length
+                kw[part] = Body(m, i)
+            continue
+        base: Body = defaults[part] if not part.startswith("link") else Body(*_bar(float(length)))
+        vals: dict[str, float] = {"mass": base.mass, "inertia": base.inertia,
+                                  "com_fraction": base.com_fraction}
+        for key, value in body_sec.items():
+            if key not in _BODY_KEYS:
+                raise _unknown(key, list(_BODY_KEYS), part)
+            vals[_BODY_KEYS[key]] = _number(value, f"{part}.{key}")
+        kw[part] = Body(**vals)
+    return Mechanism(**kw)
+
+
+def load_mechanism(path: str | Path) -> Mechanism:
+    """Read a mechanism TOML file; every mistake is an :class:`InputError` naming the key."""
+    p = Path(path)
+    try:
+        text = p.read_text("utf-8")
+    except FileNotFoundError:
+        raise InputError(f"file not found: {p}", "MECH") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{p}: not valid TOML: {exc}", "MECH") from None
+    mech = mechanism_from_dict(data)
+    if "name" not in data.get("mechanism", {}):
+        mech = replace(mech, name=p.stem)
+    log.debug("loaded mechanism %s from %s", mech.name, p)
+    return mech
+
+
+def simulation_defaults(path: str | Path) -> dict[str, float]:
+    """The optional ``[simulation]`` table of a mechanism file (speed_rpm, load_N, t_end_s)."""
+    data = tomllib.loads(Path(path).read_text("utf-8"))
+    sec = data.get("simulation", {})
+    valid = ("speed_rpm", "load_N", "t_end_s")
+    out: dict[str, float] = {}
+    for key, value in sec.items():
+        if key not in valid:
+            raise _unknown(key, list(valid), "simulation")
+        out[key] = _number(value, f"simulation.{key}")
+    return out
+
+
+# --- the external hub load ----------------------------------------------------------------
+LoadKind = Literal["constant", "step", "ramp"]
+
+
+@dataclass(frozen=True)
+class HubLoad:
+    """External force on the hub centre, ground frame, N (``fy < 0`` pushes the hub down).
+
+    ``kind``: ``constant`` (always on), ``step`` (on from ``t_on``), ``ramp`` (linear from 0 at
+    ``t_on`` to full at ``t_on + t_ramp``). ``function``: any ``t -> (fx, fy)`` instead.
+    """
+
+    fx: float = 0.0
+    fy: float = 0.0
+    kind: LoadKind = "constant"
+    t_on: float = 0.0  # s
+    t_ramp: float = 0.0  # s
+    function: Any = None  # Callable[[float], tuple[float, float]] | None
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.fx) and math.isfinite(self.fy)):
+            raise InputError(f"load components must be finite, got ({self.fx}, {self.fy})",
+                             "load")
+        if self.kind not in ("constant", "step", "ramp"):
+            raise InputError(f"must be 'constant', 'step' or 'ramp', got {self.kind!r}",
+                             "load.kind")
+        if self.kind == "ramp" and not self.t_ramp > 0:
+            raise InputError(f"a ramp needs t_ramp > 0 s, got {self.t_ramp}", "load.t_ramp")
+        if self.function is not None and not callable(self.function):
+            raise InputError("must be callable t -> (fx, fy)", "load.function")
+
+    @classmethod
+    def downward(cls, newtons: float, kind: LoadKind = "constant", t_on: float = 0.0,
+                 t_ramp: float = 0.0) -> HubLoad:
+        """A vertical load of ``newtons`` N pushing the hub down (the carried weight)."""
+        return cls(0.0, -float(newtons), kind, t_on, t_ramp)
+
+    @property
+    def constant(self) -> bool:
+        """True when the load never changes in time (it then has a potential −F·x)."""
+        return self.function is None and (self.kind == "constant" or (self.fx == self.fy == 0))
+
+    def at(self, t: float) -> tuple[float, float]:
+        if self.function is not None:
+            fx, fy = self.function(t)
+            return float(fx), float(fy)
+        if self.kind == "constant":
+            s = 1.0
+        elif self.kind == "step":
+            s = 1.0 if t >= self.t_on else 0.0
+        else:
+            s = min(max((t - self.t_on) / self.t_ramp, 0.0), 1.0)
+        return self.fx * s, self.fy * s
