@@ -98,6 +98,15 @@ class _Table:
         v = self.raw(key)
         return None if v is None else _Table(v, self.field(key))
 
+    def expect(self, keys: set[str]) -> None:
+        """Reject unknown keys up front (before any missing-key error hides a typo)."""
+        extra = [k for k in self.data if k not in keys]
+        if extra:
+            close = difflib.get_close_matches(extra[0], list(keys), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise InputError(f"unknown key{hint} Known here: {', '.join(sorted(keys))}",
+                             self.field(extra[0]))
+
     def finish(self) -> None:
         extra = [k for k in self.data if k not in self.used]
         if extra:
@@ -221,7 +230,13 @@ def _loads(v: Any, field: str) -> tuple[PointLoad, ...]:
     return tuple(out)
 
 
-def _spring(t: _Table, default_material: Material | None, name: str) -> SpringDef:
+SPRING_KEYS = {"name", "points", "start", "end", "start_slope_deg", "end_slope_deg",
+               "thickness", "width", "material", "loads"}
+
+
+def _spring(t: _Table, default_material: Material | None, name: str,
+            extra_keys: frozenset[str] = frozenset()) -> SpringDef:
+    t.expect(SPRING_KEYS | extra_keys)
     pts_raw = t.raw("points")
     if pts_raw is None:
         raise InputError("is required: [[x, y], ...] start, key points, end (mm)",
@@ -328,7 +343,7 @@ def parse_design(data: dict[str, Any], default_name: str = "spring") -> SpringFi
         members = []
         for i, item in enumerate(raw):
             mt = _Table(item, f"{at.field('springs')}[{i}]")
-            sp = _spring(mt, material, f"spring {i + 1}")
+            sp = _spring(mt, material, f"spring {i + 1}", frozenset({"body_end", "copies"}))
             body_end = _choice(mt.string("body_end", "end"), BodyEnd, mt.field("body_end"))
             copies = mt.integer("copies", 1)
             mt.finish()

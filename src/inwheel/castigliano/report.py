@@ -187,7 +187,8 @@ def assembly_table(res: AssemblyResult) -> str:
     lines.append(f"  {'spring':<22}{'copies':>7}{'kxx':>12}{'kyy':>12}{'krot':>14}"
                  f"{'max σ MPa':>12}")
     for m in res.members:
-        d = np.diag(m.stiffness)
+        d = np.diag(m.stiffness).copy()
+        d[np.abs(d) < 1e-9 * max(float(np.max(np.abs(d))), 1e-300)] = 0.0  # round-off
         lines.append(f"  {m.name:<22}{m.copies:>7}{d[0]:>12.5g}{d[1]:>12.5g}{d[2]:>14.5g}"
                      f"{_opt(m.max_stress):>12}")
     return "\n".join(lines)

@@ -70,6 +70,7 @@ class UniformStressResult:
     spring: station intervals whose two stations are inside the bounds and in which the moment
     keeps its sign (near a zero of M no finite section is fully stressed).
     ``shaped_fraction``: that part's share of the length. ``history``: peak stress per pass.
+    The peak itself is put on the target by a last uniform rescale.
     """
 
     spring: SpringDef
@@ -107,6 +108,7 @@ def shape_for_uniform_stress(spring: SpringDef, settings: UniformStressSettings 
     target = st.target_stress_MPa or before.stress.peak_MPa
     power = 1.0 if dim is ShapedDimension.WIDTH else 0.5
     history: list[float] = []
+    free = np.ones(frac.size, dtype=bool)
     converged = False
     sp = spring
     res = before
@@ -117,7 +119,9 @@ def shape_for_uniform_stress(spring: SpringDef, settings: UniformStressSettings 
         res = analyze(sp, terms)
         history.append(res.stress.peak_MPa)
         sig = np.interp(frac * res.length, res.stress.s, res.stress.sigma_max)
-        new = np.clip(vals * (np.maximum(sig, 0.0) / target) ** power, st.minimum, st.maximum)
+        ideal = vals * (np.maximum(sig, 0.0) / target) ** power
+        free = (ideal > st.minimum) & (ideal < st.maximum)  # stations not held at a bound
+        new = np.clip(ideal, st.minimum, st.maximum)
         change = float(np.max(np.abs(new - vals) / vals))
         vals = new
         if change < st.tolerance:
@@ -126,19 +130,30 @@ def shape_for_uniform_stress(spring: SpringDef, settings: UniformStressSettings 
     if not converged:
         log.warning("%s: uniform-stress shaping stopped after %d passes (last change above "
                     "%.1e)", spring.name, it, st.tolerance)
-    variation, fraction = stress_variation(res, frac, vals, st.minimum, st.maximum)
+    # between stations the linear law departs from the ideal one (most near a zero of M,
+    # where the ideal thickness goes like sqrt|M|): one uniform rescale puts the peak itself
+    # on the target (exact for a width scale; the moments do not change under a uniform
+    # scale of the section even when indeterminate)
+    ratio = res.stress.peak_MPa / target
+    if abs(ratio - 1.0) > 1e-12:
+        vals = np.clip(vals * ratio**power, st.minimum, st.maximum)
+        sp = spring.replace(**{dim.value: SectionLaw(tuple(vals.tolist()),
+                                                     tuple(frac.tolist()))})
+        res = analyze(sp, terms)
+        history.append(res.stress.peak_MPa)
+    variation, fraction = stress_variation(res, frac, free)
     return UniformStressResult(spring=sp, result=res, before=before, target_stress_MPa=target,
                                variation=variation, shaped_fraction=fraction, iterations=it,
                                converged=converged, history=tuple(history), stations=frac,
                                values=vals)
 
 
-def stress_variation(res: SpringResult, frac: FloatArray, vals: FloatArray, lo: float,
-                     hi: float) -> tuple[float, float]:
-    """(variation, shaped fraction) as defined in :class:`UniformStressResult`."""
+def stress_variation(res: SpringResult, frac: FloatArray, inside: NDArray[np.bool_]
+                     ) -> tuple[float, float]:
+    """(variation, shaped fraction) as defined in :class:`UniformStressResult`; ``inside``
+    marks the stations not held at a bound."""
     prof = res.stress
     x = prof.s / res.length
-    inside = (vals > lo * (1 + 1e-9)) & (vals < hi * (1 - 1e-9))
     keep = np.zeros(x.size, dtype=bool)
     length = 0.0
     for j in range(frac.size - 1):
