@@ -153,12 +153,12 @@ class WheelResponse:
 
 def element_stress(model: BeamModel, forces: FloatArray) -> FloatArray:
     """Fibre stress at both ends of every element, (…, n, 2) MPa, from local forces
-    (…, n, 3) = (N, M1, M2): |N|/A + |M|/(B·H²/6)."""
-    area = model.B * model.H
-    wmod = model.B * model.H**2 / 6.0
-    axial = np.abs(forces[..., 0]) / area
-    return np.stack([axial + np.abs(forces[..., 1]) / wmod,
-                     axial + np.abs(forces[..., 2]) / wmod], axis=-1)
+    (…, n, 3) = (N, M1, M2): |N|/A + |M|/(B·H²/6) with the section of the end's node."""
+    h1, h2 = model.H_nodes[:-1], model.H_nodes[1:]
+    b = model.B
+    axial = np.abs(forces[..., 0])
+    return np.stack([axial / (b * h1) + np.abs(forces[..., 1]) * 6.0 / (b * h1**2),
+                     axial / (b * h2) + np.abs(forces[..., 2]) * 6.0 / (b * h2**2)], axis=-1)
 
 
 def node_stress(model: BeamModel, forces: FloatArray) -> FloatArray:

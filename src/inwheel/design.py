@@ -81,10 +81,10 @@ class Heights:
 
     def with_value(self, station: str, value: float) -> Heights:
         """A copy with ``station`` set, propagated to stations tied to it."""
-        new = replace(self, **{station: value})
+        new = replace(self, **cast(dict[str, Any], {station: value}))
         for dst, src in self.ties:
             if src == station:
-                new = replace(new, **{dst: value})
+                new = replace(new, **cast(dict[str, Any], {dst: value}))
         return new
 
 
@@ -331,7 +331,8 @@ def design_from_dict(raw: Mapping[str, Any]) -> Design:
     for st, src in height_ties.items():
         if src in height_ties:
             raise InputError(f"tie chains are not allowed ({st} → {src} → "
-                             f"{height_ties[src]}); tie to the final station", f"spoke.heights.{st}")
+                             f"{height_ties[src]}); tie to the final station",
+                             f"spoke.heights.{st}")
         if values[src] is None:
             raise InputError(f"tied to {src}, which has no value", f"spoke.heights.{st}")
         values[st] = values[src]
@@ -346,11 +347,12 @@ def design_from_dict(raw: Mapping[str, Any]) -> Design:
     # material: by name (optionally overriding values) or by E, nu
     if "name" in material:
         base = get_material(str(material["name"]))
-        over = {k: _num(v, f"material.{k}") for k, v in material.items() if k != "name"}
+        over: dict[str, Any] = {k: _num(v, f"material.{k}") for k, v in material.items()
+                                if k != "name"}
         mat = dataclasses.replace(base, **over) if over else base
     elif "E" in material:
-        mat = Material(name="custom", **{k: _num(v, f"material.{k}") for k, v in
-                                        material.items()})
+        vals: dict[str, Any] = {k: _num(v, f"material.{k}") for k, v in material.items()}
+        mat = Material(name="custom", **vals)
     else:
         raise InputError("give a material name (e.g. name = \"delrin-100\") or E and nu",
                          "material")

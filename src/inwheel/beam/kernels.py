@@ -34,7 +34,7 @@ def _wrap(a: float) -> float:
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
-def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):  # type: ignore[no-untyped-def]
+def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):
     """Internal force fe (n, 6), tangent Ke (n, 6, 6) and local forces fl (n, 3) = (N, M1, M2)
     of every element, for nodal state d (n+1, 3) and reference nodes X0 (n+1, 2)."""
     n = L0.shape[0]
@@ -89,7 +89,7 @@ def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):  # type: ig
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
-def end_nodes(d, rim_rev, a_r, phi_r, hub_rev, Xc, P_h, a_h, phi_h, h):  # type: ignore[no-untyped-def]
+def end_nodes(d, rim_rev, a_r, phi_r, hub_rev, Xc, P_h, a_h, phi_h, h):
     """Set the end nodes of d (n+1, 3) from their masters.
 
     Rim (ground): fixed → zero; revolute → u = (R(φ_r) − I) a_r, θ = φ_r.
@@ -120,7 +120,7 @@ def end_nodes(d, rim_rev, a_r, phi_r, hub_rev, Xc, P_h, a_h, phi_h, h):  # type:
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
 def spring_system(X0, L0, c0, s0, ka, kb11, kb12, d, rim_rev, a_r, phi_r, hub_rev, Xc, P_h,
-                  a_h, phi_h, h, A, rhs, fl, fe, Ke):  # type: ignore[no-untyped-def]
+                  a_h, phi_h, h, A, rhs, fl, fe, Ke):
     """Assemble one spring's reduced tangent (upper band A (m, BAND+1), A[i, j−i]) and residual
     rhs (m) = −f_int, DOF order [φ_r?, nodes 1..n−1, φ_h?, hx, hy, ψ].
     Returns the residual norm of the spring's own DOFs (forces, N; moments divided by the
@@ -247,7 +247,7 @@ def spring_system(X0, L0, c0, s0, ka, kb11, kb12, d, rim_rev, a_r, phi_r, hub_re
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
-def condense(A, rhs):  # type: ignore[no-untyped-def]
+def condense(A, rhs):
     """Symmetric banded Gaussian elimination (no pivoting) of all but the last three DOFs,
     in place, on the upper band A[i, j − i] (j ≥ i). Afterwards the trailing 3×3 of A and
     rhs hold the Schur complement onto the hub DOFs and the condensed residual; rows above
@@ -279,7 +279,7 @@ def condense(A, rhs):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
-def back_substitute(A, rhs, dh, x):  # type: ignore[no-untyped-def]
+def back_substitute(A, rhs, dh, x):
     """Solve for all DOFs x (m) after :func:`condense`, given the hub increment dh (3)."""
     m = rhs.shape[0]
     b = BAND
@@ -295,7 +295,7 @@ def back_substitute(A, rhs, dh, x):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
-def update_state(d, x, rim_rev, hub_rev):  # type: ignore[no-untyped-def]
+def update_state(d, x, rim_rev, hub_rev):
     """Add the interior increment x to d; returns (dφ_r, dφ_h)."""
     n = d.shape[0] - 1
     orr = 1 if rim_rev else 0
@@ -309,7 +309,7 @@ def update_state(d, x, rim_rev, hub_rev):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
 def wheel_assemble(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h, a_h,
-                   betas, H, d, phi_r, phi_h, A, rhs, fl, fe, Ke, Kg, rg, hub_int):  # type: ignore[no-untyped-def]
+                   betas, H, d, phi_r, phi_h, A, rhs, fl, fe, Ke, Kg, rg, hub_int):
     """Assemble and condense every spring k (its frame turned by betas[k]) at hub state H
     (global: hx, hy, ψ). Accumulates into Kg (3, 3) the condensed wheel tangent, into rg (3)
     the condensed residual and into hub_int (3) the springs' force on the hub (global).
@@ -368,7 +368,7 @@ def wheel_assemble(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
-def wheel_update(betas, dH, A, rhs, d, phi_r, phi_h, rim_rev, hub_rev, x):  # type: ignore[no-untyped-def]
+def wheel_update(betas, dH, A, rhs, d, phi_r, phi_h, rim_rev, hub_rev, x):
     """Back-substitute every spring for the global hub increment dH and update its state."""
     nk = betas.shape[0]
     dh = np.zeros(3)
@@ -384,7 +384,7 @@ def wheel_update(betas, dH, A, rhs, d, phi_r, phi_h, rim_rev, hub_rev, x):  # ty
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
-def _solve_small(K, b, n):  # type: ignore[no-untyped-def]
+def _solve_small(K, b, n):
     """Gaussian elimination with partial pivoting of the leading n×n of K (n ≤ 3)."""
     M = K[:n, :n].copy()
     x = b[:n].copy()
@@ -419,7 +419,7 @@ def _solve_small(K, b, n):  # type: ignore[no-untyped-def]
 @njit(cache=True, error_model="numpy", boundscheck=False)
 def wheel_newton(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h, a_h, betas,
                  H, d, phi_r, phi_h, A, rhs, fl, fe, Ke, Kg, rg, hub_int, x, Q, pres, Fz,
-                 target, L, tolerance, noise, max_iterations, history):  # type: ignore[no-untyped-def]
+                 target, L, tolerance, noise, max_iterations, history):
     """Newton–Raphson at one load level, all in compiled code. Loads in the load frame
     (Q's columns): ``pres`` marks prescribed components with values ``target``; free
     components carry the external load ``Fz``. Updates the state in place. Returns
@@ -437,6 +437,7 @@ def wheel_newton(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h,
     dz = np.zeros(3)
     dH = np.zeros(3)
     fidx = np.zeros(3, dtype=np.int64)
+    last_step = np.inf
     nf = 0
     for i in range(3):
         if not pres[i]:
@@ -464,7 +465,10 @@ def wheel_newton(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h,
         history[it] = rel
         if not np.isfinite(rel) or pmin <= 1e-15:
             return -1, it
-        if it > 0 and (rel <= tolerance or norm <= noise) and dmax <= 1e-12 * L:
+        # converged: relative residual below tolerance, or at the round-off floor with the
+        # last hub increment already negligible
+        if it > 0 and dmax <= 1e-12 * L and (rel <= tolerance or (
+                norm <= noise and it >= 2 and last_step <= 1e-9 * L)):
             return 1, it
         if it == max_iterations:
             return 0, it
@@ -503,6 +507,8 @@ def wheel_newton(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h,
         for i in range(3):
             dH[i] = Q[i, 0] * dz[0] + Q[i, 1] * dz[1] + Q[i, 2] * dz[2]
         wheel_update(betas, dH, A, rhs, d, phi_r, phi_h, rim_rev, hub_rev, x)
+        last_step = 0.0
         for i in range(3):
             H[i] += dH[i]
+            last_step = max(last_step, abs(dH[i]) * (L if i == 2 else 1.0))
     return 0, max_iterations

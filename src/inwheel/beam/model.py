@@ -28,7 +28,8 @@ class BeamModel:
     """One spring, meshed. Arrays: X0 (n+1, 2) node positions (mm, wheel frame of spring 0);
     s (n+1,) their arc length from the rim keypoint; per element (n,): L0 chord length,
     c0/s0 its direction cosines, EA (N), EI (N·mm²), GAs (N; inf without shear), height H and
-    width B (mm), ka/kb11/kb12 the local stiffness coefficients.
+    width B (mm), ka/kb11/kb12 the local stiffness coefficients; H_nodes (n+1,) the section
+    height at the nodes (where stresses are evaluated).
     Joints: ``rim_revolute``/``hub_revolute``; ``a_r`` = X0[0] − rim pin, ``a_h`` = X0[n] −
     hub pin, ``P_h`` the hub pin, ``Xc`` = X0[n] (the hub centre is the origin)."""
 
@@ -42,6 +43,7 @@ class BeamModel:
     GAs: FloatArray
     H: FloatArray
     B: float
+    H_nodes: FloatArray
     ka: FloatArray
     kb11: FloatArray
     kb12: FloatArray
@@ -75,6 +77,7 @@ def local_coefficients(L0: FloatArray, EA: FloatArray, EI: FloatArray,
 
 def from_nodes(X0: FloatArray, EA: FloatArray, EI: FloatArray, GAs: FloatArray | None,
                H: FloatArray | None = None, B: float = 1.0, s: FloatArray | None = None,
+               H_nodes: FloatArray | None = None,
                rim_revolute: bool = False, hub_revolute: bool = False,
                rim_pin: FloatArray | None = None, hub_pin: FloatArray | None = None
                ) -> BeamModel:
@@ -93,9 +96,12 @@ def from_nodes(X0: FloatArray, EA: FloatArray, EI: FloatArray, GAs: FloatArray |
     hp = X0[-1] if hub_pin is None else np.asarray(hub_pin, dtype=float)
     if s is None:
         s = np.concatenate([[0.0], np.cumsum(L0)])
+    Hel = np.ones_like(L0) if H is None else np.asarray(H, float)
+    if H_nodes is None:
+        H_nodes = np.concatenate([Hel[:1], 0.5 * (Hel[:-1] + Hel[1:]), Hel[-1:]])
     return BeamModel(
         X0=X0, s=np.asarray(s, dtype=float), L0=L0, c0=seg[:, 0] / L0, s0=seg[:, 1] / L0,
-        EA=EA, EI=EI, GAs=gas, H=np.ones_like(L0) if H is None else np.asarray(H, float), B=B,
+        EA=EA, EI=EI, GAs=gas, H=Hel, B=B, H_nodes=np.asarray(H_nodes, dtype=float),
         ka=ka, kb11=kb11, kb12=kb12, rim_revolute=rim_revolute, hub_revolute=hub_revolute,
         a_r=X0[0] - rp, a_h=X0[-1] - hp, P_h=hp.copy(), Xc=X0[-1].copy())
 
@@ -112,7 +118,7 @@ def build_beam_model(spoke: Spoke, material: Material, elements: int,
     EA = material.E * A
     EI = material.E * B * H**3 / 12.0
     GAs = material.G * SHEAR_COEFFICIENT * A if shear else None
-    return from_nodes(X0, EA, EI, GAs, H=H, B=B, s=s,
+    return from_nodes(X0, EA, EI, GAs, H=H, B=B, s=s, H_nodes=spoke.height_at(s),
                       rim_revolute=spoke.rim_joint == "revolute",
                       hub_revolute=spoke.hub_joint == "revolute",
                       rim_pin=spoke.rim_pin, hub_pin=spoke.hub_pin)

@@ -8,6 +8,7 @@ from the rim keypoint (s = 0) to the hub keypoint (s = length).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -150,7 +151,7 @@ def build_spoke(design: Design) -> Spoke:
     xy = spline.point_at(s)
     r = np.hypot(xy[:, 0], xy[:, 1])
 
-    def first_exit(inside: FloatArray, fn: object) -> float:
+    def first_exit(inside: NDArray[np.bool_], fn: Callable[[float], float]) -> float:
         """Arc length where the centerline first leaves the region ``inside`` (from s=0)."""
         out = np.nonzero(~inside)[0]
         if len(out) == 0:
@@ -158,16 +159,16 @@ def build_spoke(design: Design) -> Spoke:
         i = int(out[0])
         if i == 0:
             return 0.0
-        return float(brentq(fn, s[i - 1], s[i], xtol=1e-10))  # type: ignore[arg-type]
+        return float(brentq(fn, s[i - 1], s[i], xtol=1e-10))
 
-    def last_exit(inside: FloatArray, fn: object) -> float:
+    def last_exit(inside: NDArray[np.bool_], fn: Callable[[float], float]) -> float:
         out = np.nonzero(~inside)[0]
         if len(out) == 0:
             raise GeometryError("the whole spring lies inside a joint region")
         i = int(out[-1])
         if i == len(s) - 1:
             return total
-        return float(brentq(fn, s[i], s[i + 1], xtol=1e-10))  # type: ignore[arg-type]
+        return float(brentq(fn, s[i], s[i + 1], xtol=1e-10))
 
     def radius(si: float) -> float:
         p = spline.point_at(si)

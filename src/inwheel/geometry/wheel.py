@@ -21,7 +21,7 @@ FloatArray = NDArray[np.float64]
 def rotation(angle: float) -> FloatArray:
     """2×2 rotation matrix."""
     c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s], [s, c]])
+    return np.array([[c, -s], [s, c]], dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ class WheelGeometry:
 
     def spoke_angles(self) -> FloatArray:
         """Angle of spring k's frame (rad), shape (N,)."""
-        return np.arange(self.n_spokes) * self.pitch
+        return np.arange(self.n_spokes, dtype=np.float64) * self.pitch
 
     def outlines(self, n: int = 200) -> list[FloatArray]:
         """Every spring's outline polygon in the wheel frame."""
