@@ -81,6 +81,10 @@ def test_clamped_clamped_centre_deflection_indeterminate() -> None:
     assert res.reaction_end[1] == pytest.approx(P / 2, rel=REL)
     assert abs(res.reaction_end[2]) == pytest.approx(P * L / 8, rel=REL)
     assert res.stress.peak_MPa == pytest.approx(6 * (P * L / 8) / (B * T**2), rel=1e-8)
+    # both clamped ends and the centre carry |M| = P L / 8 (the end section includes the
+    # reaction applied there)
+    for i in (0, -1, int(np.argmin(np.abs(res.stress.s - L / 2)))):
+        assert res.stress.sigma_max[i] == pytest.approx(6 * (P * L / 8) / (B * T**2), rel=1e-8)
 
 
 def test_simply_supported_and_propped_cantilever() -> None:

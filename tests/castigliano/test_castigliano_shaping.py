@@ -63,12 +63,19 @@ def test_curved_free_spring_shaped_to_nearly_constant_stress(dimension: ShapedDi
 
 
 def test_indeterminate_spring_shaping_iterates_to_constant_stress() -> None:
-    """Clamped at both ends: the moments move as the section changes, so several passes."""
+    """Clamped at both ends: the moments move as the section changes, so several passes.
+    The moment has four zeros here; next to them the linear width law departs most from the
+    ideal |M|-proportional one, so the stations are denser than the default (41 stations:
+    4.7 % measured, 81: 1.5 %)."""
     sp = c_spring(Support.CLAMPED, PointLoad(force=(0.0, -10.0), point=1))
-    u = shape_for_uniform_stress(sp, UniformStressSettings(minimum=0.3, tolerance=1e-5))
+    u = shape_for_uniform_stress(sp, UniformStressSettings(stations=81, minimum=0.3,
+                                                           tolerance=1e-5))
     assert u.converged and u.iterations > 2
     assert u.variation < 0.05
-    assert u.shaped_fraction > 0.7
+    assert u.shaped_fraction > 0.85
+    w = u.values
+    assert np.allclose(w, w[::-1], rtol=1e-3)  # the spring and its load are symmetric
+    assert u.result.stress.peak_MPa == pytest.approx(u.target_stress_MPa, rel=1e-6)
 
 
 def test_stiffness_target_by_thickness_matches_the_closed_form() -> None:

@@ -253,6 +253,12 @@ def _fibre_stress(N: FloatArray, M: FloatArray, t: FloatArray, b: FloatArray, ax
     return direct - bend, direct + bend
 
 
+def _inside(s: FloatArray, length: float) -> FloatArray:
+    """Arc lengths for the load masks: the section at the very end s = L is the limit from
+    inside, which carries the forces applied at the end point (a reaction there)."""
+    return np.minimum(s, length * (1.0 - 1e-12))
+
+
 def stress_profile(geom: SpringGeometry, terms: EnergyTerms, point_s: FloatArray,
                    point_xy: FloatArray, f: FloatArray, n_samples: int = N_STRESS_SAMPLES
                    ) -> StressProfile:
@@ -263,7 +269,7 @@ def stress_profile(geom: SpringGeometry, terms: EnergyTerms, point_s: FloatArray
     s = np.unique(np.concatenate([np.linspace(0.0, L, n_samples), geom.breaks,
                                   np.clip(point_s - eps, 0.0, L)]))
     xy, tan = geom.frame_at(s)
-    R = _resultants(s, xy, tan, point_s, point_xy, f)
+    R = _resultants(_inside(s, L), xy, tan, point_s, point_xy, f)
     t, b, *_ = section_properties(geom, s, terms)
     left, right = _fibre_stress(R[:, 0], R[:, 2], t, b, terms.axial)
     smax = np.maximum(np.abs(left), np.abs(right))
@@ -273,7 +279,7 @@ def stress_profile(geom: SpringGeometry, terms: EnergyTerms, point_s: FloatArray
     def neg_sigma(x: float) -> float:
         sx = np.array([x])
         pxy, ptan = geom.frame_at(sx)
-        r = _resultants(sx, pxy, ptan, point_s, point_xy, f)
+        r = _resultants(_inside(sx, L), pxy, ptan, point_s, point_xy, f)
         tt, bb, *_ = section_properties(geom, sx, terms)
         lf, rt = _fibre_stress(r[:, 0], r[:, 2], tt, bb, terms.axial)
         return -float(max(abs(lf[0]), abs(rt[0])))
