@@ -1,0 +1,358 @@
+"""``inwheel optimize`` and ``inwheel runs show``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from inwheel.errors import InputError
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser(
+        "optimize", help="shape the springs for a target stiffness and design stress",
+        description="Optimize a design's springs (the [optimize] table of the design file, "
+                    "see docs/optimize.md): thesis cost Σ(K_i−K_d)² + C·stress term, or a "
+                    "constrained form. Every evaluation is committed to the run store "
+                    "(SQLite) as it finishes; --resume carries a killed or stopped run on. "
+                    "Ends with the best design's analysis table and picture.",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("design", nargs="?", help="design file with an [optimize] table (TOML)")
+    p.add_argument("--algorithm", choices=["anneal", "cmaes", "de"],
+                   help="override optimize.algorithm")
+    p.add_argument("--budget", type=int, metavar="N",
+                   help="evaluation budget (overrides optimize.budget; with --resume: the "
+                        "new total)")
+    p.add_argument("--wall", type=float, metavar="S", help="wall-time budget in seconds")
+    p.add_argument("--seed", type=int, help="override optimize.seed")
+    p.add_argument("--out", metavar="RUN.db",
+                   help="run store to create (default: <design>.run.db, numbered if taken)")
+    p.add_argument("--resume", metavar="RUN.db", help="carry on this run (no DESIGN)")
+    p.add_argument("--workers", type=int, default=1,
+                   help="local worker processes for population batches (default 1)")
+    p.add_argument("--scheduler", metavar="ADDR",
+                   help="Dask scheduler address (tcp://host:8786): evaluate on that cluster")
+    p.add_argument("--n-spokes", metavar="LIST",
+                   help="spring-count study, e.g. 5,6,7,8,9: one run per count")
+    p.add_argument("--pick", choices=["mass", "fluctuation", "cost"], default="mass",
+                   help="study: how to pick among counts meeting the targets (default mass)")
+    p.add_argument("--json", metavar="FILE",
+                   help="write the best design's analysis (analyze --json keys) plus "
+                        "evaluations, wall_s, run")
+    p.add_argument("--plot", metavar="FILE", help="write the best design's picture")
+    p.add_argument("--design-out", metavar="FILE", help="write the best design (TOML)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_optimize)
+
+    r = sub.add_parser("runs", help="inspect optimization run stores",
+                       description="Inspect optimization run stores (RUN.db).")
+    rs = r.add_subparsers(title="commands", metavar="COMMAND")
+    s = rs.add_parser("show", help="summarize a run, plot its history, write its best design",
+                      description="Summarize a run store: problem, sessions, evaluations, the "
+                                  "best design; optionally plot the history and write the "
+                                  "best design as a design file.")
+    s.add_argument("run", metavar="RUN.db")
+    s.add_argument("--plot", metavar="FILE", help="history plot (.png, .svg, .pdf)")
+    s.add_argument("--design-out", metavar="FILE", help="write the best design (TOML)")
+    s.add_argument("--json", metavar="FILE", help="write the summary as JSON")
+    s.set_defaults(func=cmd_runs_show)
+    r.set_defaults(func=lambda a: (r.print_help(), 2)[1])
+
+
+# ------------------------------------------------------------------------------------------
+class ProgressBar:
+    """One live line on stderr: evaluations, best cost, its K and S, ETA."""
+
+    def __init__(self, enabled: bool, label: str = "") -> None:
+        self.enabled = enabled
+        self.tty = sys.stderr.isatty()
+        self.label = label
+        self._last = 0.0
+        self._last_frac = -1.0
+
+    def __call__(self, p: Any) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        frac = p.fraction
+        if self.tty:
+            if now - self._last < 0.1 and frac < 1.0:
+                return
+        elif frac - self._last_frac < 0.1 and frac < 1.0:
+            return
+        self._last, self._last_frac = now, frac
+        width = 24
+        fill = int(round(width * frac))
+        bar = "#" * fill + "-" * (width - fill)
+        tot = f"/{p.budget}" if p.budget else ""
+        b = p.best
+        if b is not None and b.status == "ok":
+            best = (f"best {b.cost:.4g}  K {b.mean_stiffness:.2f} N/mm  "
+                    f"S {b.max_stress:.2f} MPa")
+        elif b is not None:
+            best = f"best {b.cost:.4g} (no valid design yet)"
+        else:
+            best = ""
+        eta = "" if p.eta_s is None else f"  ETA {_dur(p.eta_s)}"
+        rep = f" ({p.replayed} replayed)" if p.replayed else ""
+        line = f"{self.label}[{bar}] {p.done}{tot}{rep}  {best}  {_dur(p.elapsed_s)}{eta}"
+        if self.tty:
+            sys.stderr.write("\r" + line[:160].ljust(100))
+        else:
+            sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+    def end(self) -> None:
+        if self.enabled and self.tty:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _dur(s: float) -> str:
+    if s < 60:
+        return f"{s:.1f} s"
+    return f"{int(s // 60)} min {int(s % 60):02d} s"
+
+
+def _check_out(path: str | None, flag: str, suffixes: tuple[str, ...] = ()) -> None:
+    if path is None:
+        return
+    parent = Path(path).resolve().parent
+    if not parent.is_dir():
+        raise InputError(f"folder {parent} does not exist", flag)
+    if suffixes and Path(path).suffix.lower() not in suffixes:
+        raise InputError(f"file must end in {', '.join(suffixes)}", flag)
+
+
+def _default_out(design_path: str) -> Path:
+    stem = Path(design_path).stem
+    p = Path(f"{stem}.run.db")
+    k = 2
+    while p.exists():
+        p = Path(f"{stem}.run{k}.db")
+        k += 1
+    return p
+
+
+def _print_result(res: Any) -> None:
+    prob = res.problem
+    c = res.chosen
+    print(f"run: {res.path or '(not stored)'}  {prob.algorithm}, seed {prob.seed}: "
+          f"{res.evaluations} evaluations ({res.counts.get('ok', 0)} ok, "
+          f"{res.counts.get('invalid', 0)} invalid, {res.counts.get('failed', 0)} failed) "
+          f"in {_dur(res.wall_s)}; stopped: {res.reason}")
+    spec = prob.cost
+    if res.first_reached is not None:
+        print(f"targets (|K - {spec.target_stiffness:g}| <= {100 * spec.stiffness_tolerance:g} %,"
+              f" S <= {spec.design_stress:g} MPa) first met at evaluation {res.first_reached}")
+    else:
+        print(f"targets (|K - {spec.target_stiffness:g}| <= {100 * spec.stiffness_tolerance:g} %,"
+              f" S <= {spec.design_stress:g} MPa) NOT met by any evaluation; best trade-off:")
+    label = "best design meeting the targets" if c.reached else "lowest-cost design"
+    print(f"{label} (evaluation {c.index}, cost {c.cost:.6g}, search mesh "
+          f"{prob.design.mesh.elements} elements: K {c.mean_stiffness:.3f} N/mm, "
+          f"S {c.max_stress:.3f} MPa):")
+    for v, x in zip(prob.variables, c.x, strict=True):
+        print(f"  {v.name:8s} = {x:10.5g}   [{v.lower:g}, {v.upper:g}]")
+    for t in prob.ties:
+        print(f"  {t.name:8s} = {t.source} (tie)")
+    print()
+
+
+def _finish(res: Any, args: argparse.Namespace, design_path: str | None) -> int:
+    from inwheel.analysis import analyze, prepare
+    from inwheel.commands.wheel import print_response
+    from inwheel.design import save_design
+
+    _print_result(res)
+    best = res.chosen_design()
+    resp = analyze(best)
+    print_response(resp)
+    if args.design_out:
+        save_design(best, args.design_out)
+        print(f"wrote {args.design_out}")
+    if args.json:
+        rec = resp.to_json()
+        rec.update(_run_json(res))
+        Path(args.json).write_text(json.dumps(rec, indent=2) + "\n", "utf-8")
+        print(f"wrote {args.json}")
+    if args.plot:
+        from inwheel.plot import analysis_figure, save_figure
+
+        save_figure(analysis_figure(resp, prepare(best).geometry), args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _run_json(res: Any) -> dict[str, Any]:
+    prob = res.problem
+    c = res.chosen
+
+    def fin(v: float) -> float | None:
+        return float(v) if math.isfinite(v) else None
+
+    return {
+        "evaluations": res.evaluations,
+        "wall_s": res.wall_s,
+        "run": None if res.path is None else str(res.path),
+        "optimization": {
+            "algorithm": prob.algorithm, "seed": prob.seed, "objective": prob.cost.objective,
+            "C": prob.cost.C, "stopped": res.reason, "counts": res.counts,
+            "first_reached_evaluation": res.first_reached, "targets_met": c.reached,
+            "evaluation": c.index, "cost": c.cost,
+            "variables": {v.name: float(x) for v, x in zip(prob.variables, c.x, strict=True)},
+            "search_elements": prob.design.mesh.elements,
+            "search_stiffness_N_per_mm": [float(k) for k in c.stiffness],
+            "search_max_stress_MPa": fin(c.max_stress),
+        },
+    }
+
+
+def cmd_optimize(args: argparse.Namespace) -> int:
+    from inwheel.design import load_design
+    from inwheel.optimize.runners import make_executor, resume_run, start_run
+
+    if args.resume and args.design:
+        raise InputError("give DESIGN to start a run or --resume RUN.db, not both", "--resume")
+    if not args.resume and not args.design:
+        raise InputError("give a DESIGN file (with an [optimize] table) or --resume RUN.db",
+                         "DESIGN")
+    if args.resume and (args.n_spokes or args.algorithm or args.seed is not None):
+        raise InputError("--resume carries on the stored problem; --algorithm, --seed and "
+                         "--n-spokes cannot change it", "--resume")
+    if args.budget is not None and args.budget < 1:
+        raise InputError(f"the evaluation budget must be at least 1, got {args.budget}",
+                         "--budget")
+    if args.workers < 1:
+        raise InputError(f"must be at least 1, got {args.workers}", "--workers")
+    _check_out(args.json, "--json")
+    _check_out(args.plot, "--plot", (".png", ".svg", ".pdf"))
+    _check_out(args.design_out, "--design-out", (".toml",))
+    if args.design_out and Path(args.design_out).exists():
+        raise InputError(f"{args.design_out} exists (nothing was overwritten)", "--design-out")
+    bar = ProgressBar(not args.quiet)
+
+    if args.resume:
+        ex = make_executor(args.workers, args.scheduler)
+        try:
+            res = resume_run(args.resume, evaluations=args.budget, wall_s=args.wall,
+                             executor=ex, progress=bar)
+        finally:
+            bar.end()
+            ex.close()
+        return _finish(res, args, None)
+
+    design = load_design(args.design)
+    if args.n_spokes:
+        return _study(design, args, bar)
+    from inwheel.optimize.problem import problem_from_design, with_budget
+
+    # validate everything before creating the store or starting workers
+    with_budget(problem_from_design(design, algorithm=args.algorithm, seed=args.seed,
+                                    check_bounds=False), args.budget, args.wall)
+    out = Path(args.out) if args.out else _default_out(args.design)
+    if out.exists():
+        raise InputError(f"{out} exists; resume it with --resume {out}, or choose another "
+                         "--out (nothing was overwritten)", "--out")
+    ex = make_executor(args.workers, args.scheduler)
+    try:
+        res = start_run(design, out, algorithm=args.algorithm, seed=args.seed,
+                        evaluations=args.budget, wall_s=args.wall, executor=ex, progress=bar)
+    finally:
+        bar.end()
+        ex.close()
+    return _finish(res, args, args.design)
+
+
+def _study(design: Any, args: argparse.Namespace, bar: ProgressBar) -> int:
+    from inwheel.optimize.runners import make_executor
+    from inwheel.optimize.study import parse_counts, run_study, study_path
+
+    counts = parse_counts(args.n_spokes)
+    out = Path(args.out) if args.out else Path(f"{Path(args.design).stem}.study.db")
+    for n in counts:
+        if study_path(out, n).exists():
+            raise InputError(f"{study_path(out, n)} exists; choose another --out (nothing "
+                             "was overwritten)", "--out")
+    ex = make_executor(args.workers, args.scheduler)
+
+    def prog(n: int, p: Any) -> None:
+        bar.label = f"N_SPK {n} "
+        bar(p)
+
+    try:
+        st = run_study(design, counts, out, algorithm=args.algorithm, seed=args.seed,
+                       evaluations=args.budget, wall_s=args.wall, executor=ex, pick=args.pick,
+                       progress=prog)
+    finally:
+        bar.end()
+        ex.close()
+    print("spring-count study (search mesh; the chosen design of each run):")
+    print("  N_SPK   K mean (N/mm)   fluctuation (%)   max stress (MPa)   spring mass (g)"
+          "   cost        targets   run")
+    for r in st.rows:
+        if r.result is None:
+            print(f"  {r.n_spokes:5d}   no valid start design: {r.error}")
+            continue
+        mass = "n/a" if r.mass_g is None else f"{r.mass_g:.1f}"
+        print(f"  {r.n_spokes:5d}   {r.mean_stiffness:13.3f}   {100 * r.fluctuation:15.4f}   "
+              f"{r.max_stress:16.3f}   {mass:>15s}   {r.cost:<10.4g}  "
+              f"{'met' if r.reached else 'not met':8s}  {r.result.path}")
+    print(f"best: N_SPK = {st.best.n_spokes} (pick: {st.pick} among counts meeting the "
+          "targets; lowest cost if none)")
+    print()
+    assert st.best.result is not None
+    return _finish(st.best.result, args, args.design)
+
+
+def cmd_runs_show(args: argparse.Namespace) -> int:
+    from inwheel.design import save_design
+    from inwheel.optimize.history import RunStore
+    from inwheel.optimize.runners import load_result
+
+    _check_out(args.plot, "--plot", (".png", ".svg", ".pdf"))
+    _check_out(args.design_out, "--design-out", (".toml",))
+    _check_out(args.json, "--json")
+    if args.design_out and Path(args.design_out).exists():
+        raise InputError(f"{args.design_out} exists (nothing was overwritten)", "--design-out")
+    res = load_result(args.run)
+    with RunStore.open(args.run, readonly=True) as store:
+        sessions = store.sessions()
+        evals = list(store.evaluations())
+    prob = res.problem
+    spec = prob.cost
+    print(f"{args.run}: {prob.design.name}, {prob.algorithm} (seed {prob.seed}), objective "
+          f"{spec.objective}, K_d {spec.target_stiffness:g} N/mm, S_d {spec.design_stress:g} "
+          f"MPa, C {spec.C:g}")
+    b = prob.budget
+    print(f"budget: {b.evaluations or '-'} evaluations, wall {b.wall_s or '-'} s; search mesh "
+          f"{prob.design.mesh.elements} elements, {prob.design.load.angles} load angles")
+    print("variables: " + ", ".join(f"{v.name} [{v.lower:g}, {v.upper:g}]"
+                                    for v in prob.variables)
+          + ("; ties: " + ", ".join(f"{t.name} = {t.source}" for t in prob.ties)
+             if prob.ties else ""))
+    for s in sessions:
+        when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(s.started_at))
+        dur = "-" if s.wall_s is None else _dur(s.wall_s)
+        print(f"  session {s.id}: {when}, {s.runner}, {dur}, "
+              f"{s.reason or 'did not end cleanly (killed?)'}")
+    print()
+    _print_result(res)
+    if args.design_out:
+        save_design(res.chosen_design(), args.design_out)
+        print(f"wrote {args.design_out}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(_run_json(res), indent=2) + "\n", "utf-8")
+        print(f"wrote {args.json}")
+    if args.plot:
+        from inwheel.optimize.report import history_figure
+        from inwheel.plot import save_figure
+
+        save_figure(history_figure(prob, evals), args.plot)
+        print(f"wrote {args.plot}")
+    return 0

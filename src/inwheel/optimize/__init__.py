@@ -1,0 +1,44 @@
+"""Optimization of a wheel design: the thesis's cost (SPEC §4) and its constrained forms,
+adaptive simulated annealing, CMA-ES and differential evolution behind one ask/tell
+interface, a SQLite run store that survives interruption, serial / process-pool / Dask
+evaluation, and the spring-count study. Guide: ``docs/optimize.md``.
+
+    from inwheel.design import load_design
+    from inwheel.optimize import start_run
+    result = start_run(load_design("examples/optimize_handtruck_fixed.toml"), "run.db")
+    result.chosen_design()
+"""
+
+from __future__ import annotations
+
+from inwheel.optimize.algorithm import Algorithm, make_algorithm, minimize
+from inwheel.optimize.cost import (
+    Evaluation,
+    evaluate,
+    meets_targets,
+    stiffness_cost,
+    stress_cost,
+    thesis_cost,
+)
+from inwheel.optimize.history import RunStore, check_store
+from inwheel.optimize.problem import Budget, CostSpec, Problem, Tie, Variable, problem_from_design
+from inwheel.optimize.runners import (
+    DaskExecutor,
+    PoolExecutor,
+    Progress,
+    RunResult,
+    SerialExecutor,
+    load_result,
+    make_executor,
+    resume_run,
+    run,
+    start_run,
+)
+
+__all__ = [
+    "Algorithm", "Budget", "CostSpec", "DaskExecutor", "Evaluation", "PoolExecutor", "Problem",
+    "Progress", "RunResult", "RunStore", "SerialExecutor", "Tie", "Variable", "check_store",
+    "evaluate", "load_result", "make_algorithm", "make_executor", "meets_targets", "minimize",
+    "problem_from_design", "resume_run", "run", "start_run", "stiffness_cost", "stress_cost",
+    "thesis_cost",
+]

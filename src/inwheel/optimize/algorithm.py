@@ -1,0 +1,110 @@
+"""The ask/tell interface every algorithm implements, and the registry.
+
+Algorithms work in the unit box ``[0, 1]^n`` and minimize. An outside loop (the run driver,
+a GUI, a cluster) asks for a batch of points, evaluates them in any order and tells the costs
+back in the order asked. An algorithm is a deterministic function of its seed and the costs it
+was told: replaying stored costs through ask/tell rebuilds its state exactly, which is how a
+run resumes (:mod:`inwheel.optimize.runners`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from inwheel.errors import InputError
+
+FloatArray = NDArray[np.float64]
+
+
+class Algorithm(ABC):
+    """Minimizer over the unit box with ask/tell."""
+
+    name: str = ""
+
+    def __init__(self, n: int, start: FloatArray, seed: int,
+                 options: Mapping[str, Any] | None = None) -> None:
+        self.n = int(n)
+        self.start = np.clip(np.asarray(start, dtype=float), 0.0, 1.0)
+        self.seed = int(seed)
+        self.options = dict(options or {})
+
+    @abstractmethod
+    def ask(self) -> FloatArray:
+        """The next batch of points, shape (k, n), k ≥ 1, inside [0, 1]^n."""
+
+    @abstractmethod
+    def tell(self, points: FloatArray, costs: FloatArray) -> None:
+        """The costs (k,) of the batch last asked (same order)."""
+
+    @property
+    def stopped(self) -> str | None:
+        """Why the algorithm ended by itself (converged, ...), else None."""
+        return None
+
+    def close(self) -> None:
+        """Release resources (threads); the algorithm cannot be used afterwards."""
+        return None
+
+    def _option(self, key: str, default: Any, kind: type = float) -> Any:
+        if key not in self.options:
+            return default
+        v = self.options[key]
+        if kind is int:
+            if isinstance(v, bool) or not isinstance(v, int | float) or int(v) != v or v < 1:
+                raise InputError(f"must be a whole number >= 1, got {v!r}",
+                                 f"optimize.options.{key}")
+            return int(v)
+        if kind is float:
+            if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v):
+                raise InputError(f"must be a number, got {v!r}", f"optimize.options.{key}")
+            return float(v)
+        return v
+
+    def _check_options(self, allowed: set[str]) -> None:
+        for k in self.options:
+            if k not in allowed:
+                raise InputError(f"unknown option for {self.name}; known: "
+                                 f"{', '.join(sorted(allowed))}", f"optimize.options.{k}")
+
+
+def make_algorithm(name: str, n: int, start: FloatArray, seed: int,
+                   options: Mapping[str, Any] | None = None) -> Algorithm:
+    """The algorithm ``name`` (anneal, cmaes, de) for an n-dimensional unit box."""
+    if name == "anneal":
+        from inwheel.optimize.anneal import AdaptiveAnnealing
+
+        return AdaptiveAnnealing(n, start, seed, options)
+    if name == "cmaes":
+        from inwheel.optimize.cmaes import CMAES
+
+        return CMAES(n, start, seed, options)
+    if name == "de":
+        from inwheel.optimize.de import DifferentialEvolution
+
+        return DifferentialEvolution(n, start, seed, options)
+    raise InputError(f"unknown algorithm {name!r}; available: anneal, cmaes, de",
+                     "optimize.algorithm")
+
+
+def minimize(fn: Any, algorithm: Algorithm, max_evaluations: int) -> tuple[FloatArray, float, int]:
+    """Drive ``algorithm`` on a plain function of a unit-box point (tests, quick use):
+    returns (best point, best cost, evaluations)."""
+    best_u, best_c, count = algorithm.start.copy(), np.inf, 0
+    while count < max_evaluations and algorithm.stopped is None:
+        batch = algorithm.ask()
+        U = batch[: max_evaluations - count]
+        c = np.array([float(fn(u)) for u in U])
+        count += len(U)
+        i = int(np.argmin(c))
+        if c[i] < best_c:
+            best_u, best_c = U[i].copy(), float(c[i])
+        if len(U) < len(batch):
+            break
+        algorithm.tell(U, c)
+    algorithm.close()
+    return best_u, best_c, count

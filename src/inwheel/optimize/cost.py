@@ -1,0 +1,160 @@
+"""The cost of a design (SPEC §4, thesis eq. 3.11–3.13) and its constrained forms, and the
+evaluation of one point of a :class:`~inwheel.optimize.problem.Problem`.
+
+Thesis form (``objective = "thesis"``)::
+
+    stiffness_cost = Σ_i (K_i − K_d)²                        over the load angles i
+    stress_cost    = [ (S/S_d − 1) · ln(S/S_d + 2) ]²
+    cost           = stiffness_cost + C · stress_cost
+
+Constrained forms (``stress``, ``mass``, ``fluctuation``): minimize f subject to
+|K_i − K_d| ≤ tol·K_d at every angle and S ≤ S_d, as an exact penalty::
+
+    cost = f + ρ · (v_K + v_S),   v_K = max(0, max_i |K_i − K_d|/K_d − tol),
+                                  v_S = max(0, S/S_d − 1)
+
+with f = S/S_d (stress), spring volume / the start design's (mass), or the fluctuation in
+percent (fluctuation). ρ (``penalty_weight``, default 100) is large enough that a 1 %
+violation outweighs any gain in f the box offers in practice.
+
+Invalid or failed evaluations (geometry rejected, Newton not converged, non-finite result)
+are recorded with their reason and cost ``penalty · (1 + d²)``, d the unit-box distance from
+the start design: worse than any sensible design, and still pointing back towards the valid
+region so that CMA-ES and annealing are not left on a flat plateau.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from inwheel.errors import ConvergenceError, InputError
+from inwheel.optimize.problem import CostSpec, Problem
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+Status = Literal["ok", "invalid", "failed"]
+
+
+def stiffness_cost(K: FloatArray, K_d: float) -> float:
+    """Σ_i (K_i − K_d)² (N²/mm²)."""
+    k = np.asarray(K, dtype=float)
+    return float(np.sum((k - K_d) ** 2))
+
+
+def stress_cost(S: float, S_d: float) -> float:
+    """[(S/S_d − 1) · ln(S/S_d + 2)]² (dimensionless)."""
+    r = S / S_d
+    return ((r - 1.0) * math.log(r + 2.0)) ** 2
+
+
+def thesis_cost(K: FloatArray, S: float, K_d: float, S_d: float, C: float) -> float:
+    """Thesis eq. 3.13: stiffness_cost + C · stress_cost."""
+    return stiffness_cost(K, K_d) + C * stress_cost(S, S_d)
+
+
+def violations(K: FloatArray, S: float, spec: CostSpec) -> tuple[float, float]:
+    """(v_K, v_S): how far the stiffness and stress constraints are exceeded (relative)."""
+    dk = float(np.max(np.abs(np.asarray(K) - spec.target_stiffness))) / spec.target_stiffness
+    return max(0.0, dk - spec.stiffness_tolerance), max(0.0, S / spec.design_stress - 1.0)
+
+
+def meets_targets(K: FloatArray, S: float, spec: CostSpec) -> bool:
+    """|K_i − K_d| ≤ tol·K_d at every angle and S ≤ S_d."""
+    vk, vs = violations(K, S, spec)
+    return vk == 0.0 and vs == 0.0
+
+
+def objective_cost(K: FloatArray, S: float, fluctuation: float, volume: float,
+                   spec: CostSpec) -> float:
+    """The cost of a valid design for ``spec.objective``."""
+    if spec.objective == "thesis":
+        return thesis_cost(K, S, spec.target_stiffness, spec.design_stress, spec.C)
+    if spec.objective == "stress":
+        f = S / spec.design_stress
+    elif spec.objective == "mass":
+        f = volume / spec.reference_volume
+    else:
+        f = 100.0 * fluctuation
+    vk, vs = violations(K, S, spec)
+    return f + spec.penalty_weight * (vk + vs)
+
+
+def penalty_cost(u: FloatArray, start: FloatArray, spec: CostSpec) -> float:
+    """penalty · (1 + d²), d = |u − u_start| in the unit box."""
+    d2 = float(np.sum((np.asarray(u) - np.asarray(start)) ** 2))
+    return spec.penalty * (1.0 + d2)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One evaluated point. ``u`` unit-box point (n,), ``x`` design values (n,);
+    ``stiffness`` K per load angle (N/mm, empty unless ok), ``max_stress`` (MPa),
+    ``fluctuation`` ((max−min)/mean K), ``volume`` (mm³, all springs); ``cost``; ``status``
+    ok / invalid (geometry or field rejected) / failed (solve); ``reason`` for the latter two;
+    ``wall_s`` evaluation time; ``reached``: meets the stiffness and stress targets."""
+
+    index: int
+    u: FloatArray
+    x: FloatArray
+    cost: float
+    status: Status
+    reason: str = ""
+    stiffness: FloatArray = field(default_factory=lambda: np.zeros(0))
+    max_stress: float = math.nan
+    fluctuation: float = math.nan
+    volume: float = math.nan
+    wall_s: float = 0.0
+    reached: bool = False
+
+    @property
+    def mean_stiffness(self) -> float:
+        return float(np.mean(self.stiffness)) if self.stiffness.size else math.nan
+
+
+def evaluate(problem: Problem, u: FloatArray, index: int = -1) -> Evaluation:
+    """Evaluate the design at unit-box point ``u``: beam solve at every load angle (no curve,
+    no torsion), then the cost. Never raises for a bad design: returns a penalized record."""
+    from inwheel.analysis import analyze_prepared, prepare
+
+    t0 = time.perf_counter()
+    u = np.asarray(u, dtype=float)
+    x = problem.to_real(u)
+    spec = problem.cost
+    start = np.asarray(problem.start)
+
+    def bad(status: Status, reason: str) -> Evaluation:
+        log.debug("evaluation %d %s: %s", index, status, reason)
+        return Evaluation(index, u, x, penalty_cost(u, start, spec), status, reason,
+                          wall_s=time.perf_counter() - t0)
+
+    try:
+        design = problem.design_at(u)
+        prepared = prepare(design)
+    except InputError as exc:
+        return bad("invalid", str(exc))
+    try:
+        resp = analyze_prepared(prepared, curve=False, torsion=False)
+    except ConvergenceError as exc:
+        return bad("failed", f"solve did not converge: {exc}")
+    except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+        return bad("failed", f"{type(exc).__name__}: {exc}")
+    K = np.asarray(resp.stiffness_N_per_mm, dtype=float)
+    S = float(resp.max_stress_MPa)
+    if not (np.all(np.isfinite(K)) and math.isfinite(S)) or np.any(K <= 0):
+        return bad("failed", f"non-physical result (K = {K.tolist()}, S = {S})")
+    geom = prepared.geometry
+    sp = geom.spoke
+    s = np.linspace(0.0, sp.length, 201)
+    volume = float(design.wheel.n_spokes * sp.width * np.trapezoid(sp.height_at(s), s))
+    fl = float(resp.fluctuation)
+    c = objective_cost(K, S, fl, volume, spec)
+    return Evaluation(index, u, x, c, "ok", "", K, S, fl, volume,
+                      time.perf_counter() - t0, meets_targets(K, S, spec))
