@@ -1,0 +1,72 @@
+"""Atomic file output and lazy imports of the optional CAD packages."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+from inwheel.errors import InputError, MissingDependencyError
+
+logger = logging.getLogger(__name__)
+
+CAD_HINT = "pip install 'inwheel[cad]'"
+
+
+def require(module: str, what: str) -> Any:
+    """Import an optional package or raise :class:`MissingDependencyError` with the hint."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingDependencyError(
+            f"{what} needs the optional package {module.split('.')[0]!r}: {CAD_HINT}") from None
+
+
+def check_target(path: str | Path, flag: str = "--out") -> Path:
+    """The resolved output path; its folder must exist and be writable."""
+    p = Path(path)
+    parent = p.resolve().parent
+    if p.is_dir():
+        raise InputError(f"{p} is a folder; give a file name", flag)
+    if not parent.is_dir():
+        raise InputError(f"folder {parent} does not exist", flag)
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"folder {parent} is not writable", flag)
+    return p
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path, flag: str = "--out") -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success it is renamed onto ``path``, on any
+    error it is removed, so no partial file is ever left."""
+    target = check_target(path, flag)
+    fd, tmp = tempfile.mkstemp(dir=target.resolve().parent, prefix=f".{target.name}.",
+                               suffix=target.suffix or ".tmp")
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, target)
+        logger.info("wrote %s", target)
+    except PermissionError as exc:
+        raise InputError(f"cannot write {target}: {exc.strerror}", flag) from None
+    finally:
+        if tmp_path.exists():
+            tmp_path.unlink()
+
+
+def atomic_write_text(path: str | Path, text: str, flag: str = "--out") -> None:
+    with atomic_path(path, flag) as tmp:
+        tmp.write_text(text, "utf-8")
+
+
+def atomic_write_with(path: str | Path, writer: Callable[[Path], None],
+                      flag: str = "--out") -> None:
+    with atomic_path(path, flag) as tmp:
+        writer(tmp)
