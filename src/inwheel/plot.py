@@ -44,6 +44,7 @@ def analysis_figure(resp: WheelResponse, geom: WheelGeometry) -> Figure:
     import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
 
+    t_circle = np.linspace(0.0, 2.0 * math.pi, 181)
     fig = plt.figure(figsize=(13, 5.2), layout="constrained")
     gs = fig.add_gridspec(2, 2, width_ratios=[1.25, 1])
     ax = fig.add_subplot(gs[:, 0])
@@ -60,8 +61,15 @@ def analysis_figure(resp: WheelResponse, geom: WheelGeometry) -> Figure:
         ax.add_collection(lc)
     if lc is not None:
         fig.colorbar(lc, ax=ax, shrink=0.8, label="fibre stress |N/A ± Mc/I| (MPa)")
-    a = math.radians(resp.load_direction_deg)
+    a = math.radians(resp.load_direction_deg + float(resp.angles_deg[0]))
     r = geom.hub_radius
+    # the hub body, displaced with the hub (rotation drawn as a radial tick)
+    ux = resp.travel_mm[0] * math.cos(a) - resp.cross_travel_mm[0] * math.sin(a)
+    uy = resp.travel_mm[0] * math.sin(a) + resp.cross_travel_mm[0] * math.cos(a)
+    rb = geom.hub_body_radius
+    ax.plot(ux + rb * np.cos(t_circle), uy + rb * np.sin(t_circle), "--", color="crimson",
+            lw=1.0, label="hub, displaced")
+    ax.legend(loc="lower right", fontsize=8)
     ax.annotate("", xy=(0.9 * r * math.cos(a), 0.9 * r * math.sin(a)), xytext=(0, 0),
                 arrowprops={"arrowstyle": "->", "color": "crimson", "lw": 2})
     ax.set_title(f"{resp.design}: deformed at {resp.load_value:g} "

@@ -1,0 +1,42 @@
+"""The thesis's fixed-joint hand-truck wheel (SPEC §8.1) under every modelling choice the
+thesis leaves open, beside its reported 27 N/mm and 28 MPa (ANSYS beam model, 200 N).
+
+Run:  python examples/01_thesis_fixed_comparison.py
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from inwheel import analyze, load_design
+
+HERE = Path(__file__).resolve().parent
+
+
+def rows() -> list[tuple[str, str, float, float, float]]:
+    base = load_design(HERE / "handtruck_fixed.toml")
+    cases = {
+        "keypoint": {"joints.clamp": "keypoint"},
+        "embedded, hub body 23.5 mm (the prototype)": {"joints.clamp": "embedded"},
+        "embedded, macro bands 1.05 R_H / 0.99 R_R": {
+            "joints.clamp": "embedded", "wheel.hub_body_radius": 1.05 * 22.0,
+            "wheel.rim_body_radius": 0.99 * 90.0},
+    }
+    out = []
+    for label, changes in cases.items():
+        for hub in ("locked", "free"):
+            d = base.with_changes(**changes, **{"load.hub_rotation": hub})
+            r = analyze(d, curve=False, torsion=False)
+            out.append((label, hub, r.mean_stiffness, r.max_stress_MPa, r.fluctuation))
+    return out
+
+
+def main() -> None:
+    print(f"{'clamp':46s} {'hub':7s} {'K (N/mm)':>9s} {'S max (MPa)':>12s} {'fluct.':>8s}")
+    for label, hub, k, s, f in rows():
+        print(f"{label:46s} {hub:7s} {k:9.2f} {s:12.2f} {100 * f:7.4f}%")
+    print(f"{'thesis (ANSYS beams)':46s} {'locked':7s} {27.0:9.2f} {28.0:12.2f}")
+
+
+if __name__ == "__main__":
+    main()
