@@ -115,6 +115,10 @@ def _fmt(v: float | None, spec: str = ".5g") -> str:
     return "rigid" if v is None or not np.isfinite(v) else format(v, spec)
 
 
+def _k(v: float | None, unit: str) -> str:
+    return f"{_fmt(v)} {unit}" if v is not None else "rigid (zero compliance)"
+
+
 def _opt(v: float | None) -> str:
     return "—" if v is None else format(v, ".5g")
 
@@ -143,8 +147,9 @@ def spring_table(res: SpringResult) -> str:
         f"  compliance at    {res.compliance_label} (s = {res.compliance_s:.4g} mm, "
         f"x, y = {res.compliance_xy[0]:.4g}, {res.compliance_xy[1]:.4g} mm)",
         *_matrix(C, ("Fx [N]", "Fy [N]", "M [N·mm]"), ("ux [mm]", "uy [mm]", "θ [rad]")),
-        f"  stiffness        kx {_fmt(k['kx_N_per_mm'])} N/mm, ky {_fmt(k['ky_N_per_mm'])} "
-        f"N/mm, krot {_fmt(k['krot_Nmm_per_rad'])} N·mm/rad (other motions free)",
+        f"  stiffness        kx {_k(k['kx_N_per_mm'], 'N/mm')}, ky "
+        f"{_k(k['ky_N_per_mm'], 'N/mm')}, krot {_k(k['krot_Nmm_per_rad'], 'N·mm/rad')} "
+        "(other motions free)",
     ]
     if sp.loads:
         u = res.end_displacement
