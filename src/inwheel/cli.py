@@ -33,7 +33,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(title="commands", metavar="COMMAND")
     import inwheel.commands as commands_pkg
 
-    for info in sorted(pkgutil.iter_modules(commands_pkg.__path__), key=lambda m: m.name):
+    # the wheel commands (check, analyze, import) first, then the others alphabetically
+    mods = sorted(pkgutil.iter_modules(commands_pkg.__path__),
+                  key=lambda m: (m.name != "wheel", m.name))
+    for info in mods:
         if info.name.startswith("_"):
             continue
         module = importlib.import_module(f"inwheel.commands.{info.name}")

@@ -23,8 +23,8 @@ def register(sub: Any) -> None:
         "analyze", help="large-deflection stiffness, fluctuation and stress of a wheel",
         description="Analyse a wheel: stiffness K at several load angles across half a spring "
                     "pitch, fluctuation, peak stress and where it sits, force–travel curve, "
-                    "stored energy, torsional stiffness. Options override the design file.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                    "stored energy, torsional stiffness. Options override the design file; "
+                    "without them the file's values are used.")
     p.add_argument("design", help="design file (TOML)")
     p.add_argument("--angles", type=int, help="number of load angles (0 … 180/N_SPK deg)")
     p.add_argument("--hub", choices=["locked", "free"],
@@ -34,7 +34,7 @@ def register(sub: Any) -> None:
                    help="fixed-joint clamping: at the keypoint, or where the spring leaves "
                         "the hub/rim material")
     p.add_argument("--elements", type=int, help="elements per spring (overrides mesh.elements)")
-    p.add_argument("--solver", default="beam", help="solver: beam (built-in)")
+    p.add_argument("--solver", default="beam", help="solver (default: beam, the built-in one)")
     p.add_argument("--no-curve", action="store_true", help="skip the force–travel curve")
     p.add_argument("--json", metavar="FILE", help="write the results as JSON")
     p.add_argument("--plot", metavar="FILE", help="write the picture (.png, .svg, .pdf)")
