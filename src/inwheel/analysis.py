@@ -3,7 +3,9 @@ curve, stored energy and torsional stiffness — the :class:`WheelResponse`.
 
 Definitions (SPEC §3):
 - load angles: the load direction turned by 0 … 180/N_SPK degrees (half a spring pitch) from
-  the design's direction, ``load.angles`` points; ``angles_deg`` are these offsets.
+  the design's direction, ``load.angles`` points; ``angles_deg`` are these offsets. The first
+  angle is loaded from zero; each further angle starts from the previous equilibrium at full
+  load (as a loaded wheel rolls on), falling back to loading from zero if that fails.
 - K_i = (reaction along the load direction) / (hub displacement along it), N/mm.
 - fluctuation = (max K − min K) / mean K.
 - stress: beam fibre stress max |N/A ± M·c/I| = |N|/A + |M|·6/(B·H²) at every element end.
@@ -209,7 +211,7 @@ def _hub_load(design: Design, direction_deg: float, value: float, free: bool) ->
 
 
 def _solve(p: PreparedWheel, load: HubLoad, steps: int | None = None,
-           grow: bool = True) -> HubSolution:
+           grow: bool = True, start: HubSolution | None = None) -> HubSolution:
     d = p.design
     unit = "N" if d.load.type == "force" else "mm"
     return solve_wheel(p.model, d.wheel.n_spokes, load,
@@ -218,7 +220,7 @@ def _solve(p: PreparedWheel, load: HubLoad, steps: int | None = None,
                        length_scale=d.wheel.rim_radius, load_unit=unit,
                        load_scale=abs(load.values[0]) if not load.prescribed[2]
                        or load.values[2] == 0 else abs(load.values[2]),
-                       grow=grow)
+                       grow=grow, start=start)
 
 
 def override(design: Design, *, angles: int | None = None,
@@ -256,8 +258,12 @@ def analyze_prepared(p: PreparedWheel, *, curve: bool = True, torsion: bool = Tr
     d, model, geom = p.design, p.model, p.geometry
     free = d.load.hub_rotation == "free"
     offsets = fluctuation_angles(d.wheel.n_spokes, d.load.angles)
-    sols = [_solve(p, _hub_load(d, d.load.direction + off, d.load.value, free))
-            for off in offsets]
+    # the first angle is loaded from zero; each next angle starts from the previous one's
+    # equilibrium at the full load (the wheel rolling on under its load)
+    sols: list[HubSolution] = []
+    for off in offsets:
+        sols.append(_solve(p, _hub_load(d, d.load.direction + off, d.load.value, free),
+                           start=sols[-1] if sols else None))
     K = np.array([s.z_force[0] / s.z[0] for s in sols])
     iters = sum(s.iterations for s in sols)
     cuts = sum(s.cuts for s in sols)

@@ -43,15 +43,23 @@ def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):
     b1 = np.zeros(6)
     b2 = np.zeros(6)
     for e in range(n):
-        dx = X0[e + 1, 0] + d[e + 1, 0] - X0[e, 0] - d[e, 0]
-        dy = X0[e + 1, 1] + d[e + 1, 1] - X0[e, 1] - d[e, 1]
+        # chord = reference chord + relative displacement; the deformation measures are
+        # formed from the (small) relative displacement so that round-off does not grow
+        # with the coordinates' size or shrink with the element length
+        X21 = X0[e + 1, 0] - X0[e, 0]
+        Y21 = X0[e + 1, 1] - X0[e, 1]
+        du = d[e + 1, 0] - d[e, 0]
+        dv = d[e + 1, 1] - d[e, 1]
+        dx = X21 + du
+        dy = Y21 + dv
         ln = math.sqrt(dx * dx + dy * dy)
         c = dx / ln
         s = dy / ln
-        alpha = math.atan2(c0[e] * s - s0[e] * c, c0[e] * c + s0[e] * s)
+        # rigid rotation: l·sin α = c0·dv − s0·du (c0·Y21 − s0·X21 = 0), l·cos α = L0 + ...
+        alpha = math.atan2(c0[e] * dv - s0[e] * du, L0[e] + c0[e] * du + s0[e] * dv)
         th1 = _wrap(d[e, 2] - alpha)
         th2 = _wrap(d[e + 1, 2] - alpha)
-        ul = (ln * ln - L0[e] * L0[e]) / (ln + L0[e])
+        ul = (2.0 * (X21 * du + Y21 * dv) + du * du + dv * dv) / (ln + L0[e])
         N = ka[e] * ul
         M1 = kb11[e] * th1 + kb12[e] * th2
         M2 = kb12[e] * th1 + kb11[e] * th2

@@ -101,13 +101,17 @@ def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 
                 max_iterations: int = 30, tolerance: float = 1e-9, max_cuts: int = 12,
                 length_scale: float | None = None, load_unit: str = "",
                 load_scale: float = 1.0, spoke_angles: FloatArray | None = None,
-                grow: bool = True) -> HubSolution:
+                grow: bool = True, start: HubSolution | None = None) -> HubSolution:
     """Solve the wheel for ``load`` by Newton–Raphson with load stepping.
 
     ``length_scale`` (mm) converts moments to forces in the residual norm (default: the
     largest node radius). ``load_unit``/``load_scale`` only word the error message
     (the last converged load = factor × ``load_scale`` ``load_unit``). ``grow``: let the
     increment grow after quickly converged steps (off for evenly spaced curve points).
+    ``start``: a converged solution of the same model (e.g. the previous wheel angle under the
+    same load) to start Newton from at the full load — the path of a loaded wheel that rolls
+    on. If Newton does not converge from there, the solve restarts from the unloaded state
+    with ordinary load stepping.
     """
     n = model.n_elements
     m = model.n_dofs
@@ -158,6 +162,23 @@ def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 
     records: list[StepRecord] = []
     path = [(0.0, 0.0)]
     total_it = 0
+    if start is not None and start.d.shape == d.shape:
+        d[...] = start.d
+        phi_r[...] = start.pin_rotations[:, 0]
+        phi_h[...] = start.pin_rotations[:, 1]
+        H[...] = start.hub
+        ok, hist = newton(1.0)
+        total_it += len(hist) - 1
+        if ok:
+            lam = 1.0
+            records.append(StepRecord(1.0, len(hist) - 1, tuple(hist)))
+            path.append((float((Q.T @ H)[0]), float((Q.T @ hub_int)[0])))
+        else:
+            log.info("warm start did not converge; solving from the unloaded state")
+            d[...] = 0.0
+            phi_r[...] = 0.0
+            phi_h[...] = 0.0
+            H[...] = 0.0
     while lam < 1.0 - 1e-14:
         trial = min(1.0, lam + dlam)
         saved = (d.copy(), phi_r.copy(), phi_h.copy(), H.copy())
