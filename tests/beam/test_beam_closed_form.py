@@ -83,3 +83,14 @@ def test_euler_buckling_of_a_cantilever_column() -> None:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if lateral_det(mid) > 0 else (lo, mid)
     assert 0.5 * (lo + hi) == pytest.approx(Pcr, rel=1e-3)
+
+
+def test_fine_mesh_curved_cantilever_converges_to_castigliano() -> None:
+    # quarter circle clamped at (R, 0), tip load P along y at (0, R): δ_y = πPR³/(4EI)
+    # (bending only; axial adds ~ I/(A R²) = 1e-4 relative). 600 elements: round-off must
+    # not stall Newton on short elements.
+    R, n, P = 50.0, 600, 0.01
+    th = np.linspace(0.0, math.pi / 2, n + 1)
+    pts = np.stack([R * np.cos(th), R * np.sin(th)], axis=1)
+    tip = solve_spring(pts, E * A, EI, None, (0.0, -P, 0.0)).displacements[-1]
+    assert -tip[1] == pytest.approx(math.pi * P * R**3 / (4 * EI), rel=1e-3)
