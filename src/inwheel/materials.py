@@ -86,7 +86,8 @@ class Material:
         """S_s = σ²/(2ρE): elastic energy per mass at ``stress`` (J/kg)."""
         if self.density is None:
             raise InputError(f"material {self.name!r} has no density", "material.density")
-        return stress**2 / (2.0 * self.E) * 1e9 / self.density  # MPa/(kg/m³) → J/kg
+        # σ²/2E in MPa = 1e6 J/m³, over ρ in kg/m³ → J/kg
+        return stress**2 / (2.0 * self.E) * 1e6 / self.density
 
     def spring_factor(self, stress: float) -> float:
         """SF = σ / E^(2/3) (σ and E in MPa)."""

@@ -450,7 +450,7 @@ def build_profile(design: Design, options: ProfileOptions | None = None,
     verts, kinds, is_right = _band(geom, opt.spacing)
     r_band = np.hypot(verts[:, 0], verts[:, 1])
 
-    eye = [None, None]  # radius of the eye at the rim, hub
+    eye: list[float | None] = [None, None]  # radius of the eye at the rim, hub
     regions: list[_Region] = []
     for k, (joint, pin, body, hend) in enumerate(
             ((rim_j, sp.rim_pin, geom.rim_body_radius, h[0]),
