@@ -132,7 +132,9 @@ class Spline:
             err = self.arclength(t) - ss
             speed = np.linalg.norm(self._cs(t, 1), axis=1)
             t = np.clip(t - err / speed, self._t_table[0], self._t_table[-1])
-            if np.max(np.abs(err)) < 1e-12 * max(1.0, self.length):
+            # Newton converges quadratically: from |err| < 1e-7 mm one step reaches
+            # round-off (the guess is usually ~1e-9 mm off), so stop after that step
+            if np.max(np.abs(err)) < 1e-7 * max(1.0, self.length):
                 break
         return t.reshape(np.shape(s))
 
@@ -140,6 +142,13 @@ class Spline:
     def point_at(self, s: ArrayLike) -> FloatArray:
         """Point(s) at arc length s, shape (..., 2)."""
         return self(self.param_at(s))
+
+    def frame_at(self, s: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Point(s) and unit left normal(s) at arc length s, from one parameter inversion."""
+        t = self.param_at(s)
+        d = self(t, 1)
+        d = d / np.linalg.norm(d, axis=-1, keepdims=True)
+        return self(t), np.stack([-d[..., 1], d[..., 0]], axis=-1)
 
     def tangent_at(self, s: ArrayLike) -> FloatArray:
         """Unit tangent (direction of travel) at arc length s, shape (..., 2)."""

@@ -22,7 +22,7 @@ from inwheel.geometry.spline import Spline
 
 FloatArray = NDArray[np.float64]
 
-_SCAN = 4001  # samples used to locate clamp points before a root refinement
+_SCAN = 801  # samples used to locate clamp points before a root refinement
 
 
 @dataclass(frozen=True)
@@ -75,8 +75,7 @@ class Spoke:
         a = 0.0 if s0 is None else s0
         b = self.length if s1 is None else s1
         s = np.linspace(a, b, n)
-        c = self.spline.point_at(s)
-        nrm = self.spline.normal_at(s)
+        c, nrm = self.spline.frame_at(s)
         h = 0.5 * self.height_at(s)[:, None]
         left = c + h * nrm
         right = c - h * nrm

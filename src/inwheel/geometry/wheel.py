@@ -77,10 +77,11 @@ def _outline_overlap(spoke: Spoke) -> float | None:
     return float(s[i[hit][0]]) if np.any(hit) else None
 
 
-def _polyline_distance(points: FloatArray, poly: FloatArray, tree: cKDTree) -> FloatArray:
+def _polyline_distance(points: FloatArray, poly: FloatArray
+                       ) -> tuple[FloatArray, NDArray[np.intp]]:
     """Distance from each point to the closed polygon ``poly`` (exact point-to-segment on the
-    two edges beside the nearest vertex)."""
-    _, k = tree.query(points)
+    two edges beside the nearest vertex), and that nearest vertex."""
+    _, k = cKDTree(poly).query(points)
     n = len(poly)
     best = np.full(len(points), np.inf)
     for a_idx, b_idx in ((k, (k + 1) % n), ((k - 1) % n, k)):
@@ -89,7 +90,7 @@ def _polyline_distance(points: FloatArray, poly: FloatArray, tree: cKDTree) -> F
         t = np.clip(np.einsum("ij,ij->i", points - a, ab)
                     / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
         best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * ab), axis=1))
-    return best
+    return best, k
 
 
 def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
@@ -140,12 +141,13 @@ def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
         ro = np.hypot(other[:, 0], other[:, 1])
         o_free = other[(ro > w.hub_body + 1e-9) & (ro < w.rim_body - 1e-9)]
         if len(o_free) and np.any(in_free):
-            dist = _polyline_distance(o_free, poly, cKDTree(poly))
+            dist, kk = _polyline_distance(o_free, poly)
             # only distances to the part of this spring in the free annulus count
-            _, kk = cKDTree(poly).query(o_free)
             dist = dist[in_free[kk]]
             clearance = float(dist.min()) if len(dist) else math.inf
-            if check and clearance >= w.min_clearance:
+            # crossing outlines put a 0.1 mm-spaced sample within 0.05 mm of the other
+            # outline; only a gap that small needs the inside test
+            if check and clearance < 0.1:
                 from matplotlib.path import Path as MplPath
 
                 if np.any(MplPath(poly).contains_points(o_free)):
