@@ -41,21 +41,39 @@ def check_target(path: str | Path, flag: str = "--out") -> Path:
     return p
 
 
+def _file_mode(target: Path) -> int:
+    """The mode a new file gets (0666 less the umask), or the existing file's mode."""
+    if target.exists():
+        return target.stat().st_mode & 0o777
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | Path, flag: str = "--out") -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success it is renamed onto ``path``, on any
     error it is removed, so no partial file is ever left."""
     target = check_target(path, flag)
-    fd, tmp = tempfile.mkstemp(dir=target.resolve().parent, prefix=f".{target.name}.",
-                               suffix=target.suffix or ".tmp")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=target.resolve().parent, prefix=f".{target.name}.",
+                                   suffix=target.suffix or ".tmp")
+    except OSError as exc:
+        raise InputError(f"cannot write in {target.resolve().parent}: {exc.strerror}",
+                         flag) from None
     os.close(fd)
     tmp_path = Path(tmp)
     try:
         yield tmp_path
+        os.chmod(tmp_path, _file_mode(target))
         os.replace(tmp_path, target)
         logger.info("wrote %s", target)
     except PermissionError as exc:
         raise InputError(f"cannot write {target}: {exc.strerror}", flag) from None
+    except OSError as exc:
+        if exc.filename is None and exc.errno is None:
+            raise
+        raise InputError(f"cannot write {target}: {exc.strerror or exc}", flag) from None
     finally:
         if tmp_path.exists():
             tmp_path.unlink()
