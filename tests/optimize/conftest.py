@@ -1,0 +1,82 @@
+"""Shared fixtures of the optimizer tests: small, fast problems built from the bundled
+examples (coarse beam mesh, one load angle) and a cheap synthetic executor."""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import tomli_w
+
+from inwheel.design import Design, design_from_dict
+from inwheel.optimize.cost import Evaluation
+from inwheel.optimize.problem import Problem
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def example_raw(name: str) -> dict[str, Any]:
+    return tomllib.loads((EXAMPLES / name).read_text("utf-8"))
+
+
+def small_raw(**optimize: Any) -> dict[str, Any]:
+    """The SPEC §8.1 problem on a coarse mesh (12 elements, one load angle): ~15 ms per
+    evaluation."""
+    raw = example_raw("optimize_handtruck_fixed.toml")
+    raw["optimize"].update({"elements": 12, "angles": 1, "budget": 40})
+    raw["optimize"].update(optimize)
+    return raw
+
+
+def small_design(**optimize: Any) -> Design:
+    return design_from_dict(small_raw(**optimize))
+
+
+def write_design(path: Path, raw: dict[str, Any]) -> Path:
+    path.write_text(tomli_w.dumps(raw), "utf-8")
+    return path
+
+
+class FnExecutor:
+    """Evaluates a plain function of the unit-box point instead of the wheel (fast)."""
+
+    name = "fn"
+
+    def __init__(self, fn: Callable[[np.ndarray], float], fail_after: int | None = None):
+        self.fn = fn
+        self.fail_after = fail_after
+        self.calls = 0
+
+    def run(self, problem: Problem, items: Sequence[tuple[int, np.ndarray]]
+            ) -> Iterator[Evaluation]:
+        for i, u in items:
+            if self.fail_after is not None and self.calls >= self.fail_after:
+                raise KeyboardInterrupt
+            self.calls += 1
+            yield Evaluation(i, np.asarray(u, float), problem.to_real(u), float(self.fn(u)),
+                             "ok", stiffness=np.array([30.0]), max_stress=30.0,
+                             fluctuation=0.0, volume=1.0)
+
+    def close(self) -> None:
+        pass
+
+
+def rosenbrock(u: np.ndarray) -> float:
+    """Rosenbrock on [-2, 2]^n (unit box mapped), minimum 0 at x = 1."""
+    x = 4.0 * np.asarray(u) - 2.0
+    return float(np.sum(100.0 * (x[1:] - x[:-1] ** 2) ** 2 + (1.0 - x[:-1]) ** 2))
+
+
+def rastrigin(u: np.ndarray) -> float:
+    """Rastrigin on [-5.12, 5.12]^n, minimum 0 at x = 0."""
+    x = 10.24 * np.asarray(u) - 5.12
+    return float(10.0 * x.size + np.sum(x**2 - 10.0 * np.cos(2.0 * np.pi * x)))
+
+
+@pytest.fixture()
+def small() -> Design:
+    return small_design()
