@@ -55,9 +55,9 @@ def cmd_export(args: argparse.Namespace) -> int:
     if out.suffix.lower() != f".{fmt}":
         raise InputError(f"the file name should end in .{fmt} for --format {fmt}, got "
                          f"{out.name!r}", "--out")
+    check_target(out)
     if out.exists() and not args.force:
         raise InputError(f"{out} exists; pass --force to overwrite", "--out")
-    check_target(out)
     opts = ProfileOptions(rim_thickness=args.rim_thickness, hub_thickness=args.hub_thickness,
                           bore=args.bore, eye_wall=args.eye_wall)
     prof = build_profile(d, opts)

@@ -32,11 +32,12 @@ def register(sub: Any) -> None:
 def cmd_report(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from inwheel.export._io import check_target
     from inwheel.export.report import write_report
 
     if args.travel is not None and not args.travel > 0:
         raise InputError(f"must be > 0 mm, got {args.travel}", "--travel")
-    out = Path(args.out)
+    out = check_target(Path(args.out))
     if out.exists() and not args.force:
         raise InputError(f"{out} exists; pass --force to overwrite", "--out")
     for path in write_report(args.source, out, pdf=args.pdf, rank=not args.no_rank,
