@@ -1,0 +1,114 @@
+"""Benchmark: wall time and evaluations each algorithm needs to reach the SPEC §8 targets.
+
+Problems (the bundled examples, the design's own beam mesh):
+- fixed:     SPEC §8.1, K within 2 % of 30 N/mm at every load angle, max stress ≤ 30 MPa;
+- revolute:  SPEC §8.3, K within 2 % of 135 N/mm, max stress ≤ 30 MPa.
+
+Each run stops at the first batch holding an evaluation that meets the targets
+(``stop_when_reached``) or at ``--budget`` evaluations; the wall time includes the problem's
+bound checks and the process pool start. The best design is re-analysed independently with
+``inwheel.analysis.analyze`` (the numbers in the table are from that check).
+
+    python benchmarks/bench_optimize.py                      # all problems and algorithms
+    python benchmarks/bench_optimize.py --problems fixed --algorithms cmaes --workers 2
+    python benchmarks/bench_optimize.py --json bench.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+
+from inwheel.analysis import analyze  # noqa: E402
+from inwheel.design import load_design  # noqa: E402
+from inwheel.optimize.problem import problem_from_design, with_budget  # noqa: E402
+from inwheel.optimize.runners import make_executor, run  # noqa: E402
+
+PROBLEMS = {
+    "fixed": ROOT / "examples" / "optimize_handtruck_fixed.toml",
+    "revolute": ROOT / "examples" / "optimize_handtruck_revolute.toml",
+}
+
+
+def bench_one(problem: str, algorithm: str, budget: int, workers: int, seed: int
+              ) -> dict[str, Any]:
+    t0 = time.perf_counter()
+    design = load_design(PROBLEMS[problem])
+    prob = problem_from_design(design, algorithm=algorithm, seed=seed)
+    prob = with_budget(prob, budget)
+    prob = replace(prob, budget=replace(prob.budget, stop_when_reached=True, wall_s=None))
+    ex = make_executor(workers)
+    try:
+        res = run(prob, None, ex)
+    finally:
+        ex.close()
+    wall = time.perf_counter() - t0
+    chosen = res.chosen
+    check = analyze(res.chosen_design(), curve=False, torsion=False)
+    k = check.stiffness_N_per_mm
+    kd, sd, tol = prob.cost.target_stiffness, prob.cost.design_stress, \
+        prob.cost.stiffness_tolerance
+    ok = bool(abs(k - kd).max() <= tol * kd and check.max_stress_MPa <= sd)
+    return {
+        "problem": problem, "algorithm": algorithm, "workers": workers, "seed": seed,
+        "reached": ok, "evaluations": res.evaluations,
+        "first_reached_evaluation": res.first_reached, "wall_s": wall,
+        "ms_per_evaluation": 1000 * wall / max(res.evaluations, 1),
+        "K_N_per_mm": [float(v) for v in k], "max_stress_MPa": float(check.max_stress_MPa),
+        "cost": chosen.cost, "stopped": res.reason, "counts": res.counts,
+        "design": {v.name: float(x) for v, x in zip(prob.variables, chosen.x, strict=True)},
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--problems", default="fixed,revolute")
+    ap.add_argument("--algorithms", default="anneal,cmaes,de")
+    ap.add_argument("--workers", default="1", help="comma list, e.g. 1,2")
+    ap.add_argument("--budget", type=int, default=3000, help="evaluation cap per run")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--json", metavar="FILE")
+    args = ap.parse_args(argv)
+    rows = []
+    # warm the numba caches so the first run does not pay for compilation
+    analyze(load_design(PROBLEMS["fixed"]), curve=False, torsion=False)
+    for p in args.problems.split(","):
+        for a in args.algorithms.split(","):
+            for w in (int(v) for v in args.workers.split(",")):
+                if a == "anneal" and w > 1:
+                    continue          # annealing is sequential: one point per step
+                r = bench_one(p, a, args.budget, w, args.seed)
+                rows.append(r)
+                print(f"{p:9s} {a:7s} w={w}  {'reached' if r['reached'] else 'NOT reached':11s}"
+                      f" {r['evaluations']:6d} evals {r['wall_s']:8.1f} s  "
+                      f"K {min(r['K_N_per_mm']):.2f}-{max(r['K_N_per_mm']):.2f}  "
+                      f"S {r['max_stress_MPa']:.2f}", file=sys.stderr, flush=True)
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python "
+          f"{platform.python_version()}; load average {os.getloadavg()[0]:.2f}")
+    print()
+    print("| problem | algorithm | workers | targets met | evaluations | wall (s) | ms/eval "
+          "| K (N/mm) | max stress (MPa) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        k = r["K_N_per_mm"]
+        print(f"| {r['problem']} | {r['algorithm']} | {r['workers']} | "
+              f"{'yes' if r['reached'] else 'no'} | {r['evaluations']} | {r['wall_s']:.1f} | "
+              f"{r['ms_per_evaluation']:.0f} | {min(k):.2f}–{max(k):.2f} | "
+              f"{r['max_stress_MPa']:.2f} |")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"rows": rows}, indent=2) + "\n", "utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
