@@ -91,8 +91,11 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     from inwheel.analysis import analyze, override, prepare
     from inwheel.design import load_design
 
-    if args.solver != "beam":
-        raise InputError(f"unknown solver {args.solver!r}; available: beam", "--solver")
+    from inwheel.commands.calculix import SOLVER_NAMES
+
+    if args.solver != "beam" and args.solver not in SOLVER_NAMES:
+        raise InputError(f"unknown solver {args.solver!r}; available: beam, "
+                         + ", ".join(SOLVER_NAMES), "--solver")
     _check_out(args.json, "--json")
     _check_out(args.plot, "--plot")
     if args.plot and Path(args.plot).suffix.lower() not in (".png", ".svg", ".pdf"):
@@ -107,10 +110,17 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     from inwheel.design import validate
 
     validate(d)
-    resp = analyze(d, curve=not args.no_curve)
-    print_response(resp)
+    record: dict[str, Any]
+    if args.solver == "beam":
+        resp = analyze(d, curve=not args.no_curve)
+        print_response(resp)
+        record = resp.to_json()
+    else:
+        from inwheel.commands.calculix import run_calculix_analyze
+
+        resp, record = run_calculix_analyze(d, args.solver, curve=not args.no_curve)
     if args.json:
-        Path(args.json).write_text(json.dumps(resp.to_json(), indent=2) + "\n", "utf-8")
+        Path(args.json).write_text(json.dumps(record, indent=2) + "\n", "utf-8")
         print(f"wrote {args.json}")
     if args.plot:
         from inwheel.plot import analysis_figure, save_figure

@@ -1,0 +1,24 @@
+"""CalculiX backend: gmsh meshes and ccx runs of the wheel, cross-checking the built-in beam
+solver (plane-stress springs between rigid bodies, the one-piece plane-stress wheel, B32R
+beams). See ``docs/calculix.md``.
+
+The public API: :func:`analyze_calculix` returns a :class:`CalculixResult` whose
+``response`` is the same :class:`~inwheel.analysis.WheelResponse` the beam solver returns.
+"""
+
+from __future__ import annotations
+
+from inwheel.calculix.mesh import MeshError, MeshOptions
+from inwheel.calculix.run import CalculixError, ccx_version, find_ccx
+from inwheel.calculix.solve import (
+    SOLVERS,
+    CalculixOptions,
+    CalculixResult,
+    PeakStress,
+    analyze_calculix,
+    build_model,
+)
+
+__all__ = ["SOLVERS", "CalculixError", "CalculixOptions", "CalculixResult", "MeshError",
+           "MeshOptions", "PeakStress", "analyze_calculix", "build_model", "ccx_version",
+           "find_ccx"]

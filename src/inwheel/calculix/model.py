@@ -1,0 +1,311 @@
+"""The wheel as CalculiX models: plane-stress springs between rigid bodies, the one-piece
+plane-stress wheel, and B32R beams — each a :class:`WheelModel` (the neutral
+:class:`~inwheel.calculix.deck.CcxModel` plus what the result reader needs).
+
+Modelling choices (documented in ``docs/calculix.md``):
+
+- Rigid hub: a reference node at the centre with a rotation node, ``*RIGID BODY`` (exact for
+  large rotations). Hub rotation ``locked`` holds the rotation node's DOF 3, ``free`` leaves it.
+- Fixed joints (springs model): the end section of the flexible part (``s_rim``/``s_hub``,
+  the same clamp points as the built-in beam solver) is held (rim) or tied to the hub.
+- Revolute joints: the nodes within RJ of the pin tied rigidly to a pin node with its own
+  rotation node (free about z); the rim pin node is held, the hub pin nodes belong to the hub's
+  rigid body (they move with it, and each spring turns freely about its pin).
+- One-piece: the rim ring's outer edge held, the hub bore tied to the hub node.
+- Width: ``plane`` writes a thin slice (thickness 2 % of the smallest section height) and
+  scales the loads by slice/B: exact plane stress (σ_zz = 0, what beam theory with E and the
+  thesis's ANSYS plane elements assume). ``expanded`` gives CalculiX the real width B; ccx
+  expands 2D and beam elements into one layer of 3D elements of that width, which restrains
+  the anticlastic (Poisson) deformation of a wide spring and makes it stiffer, up to
+  1/(1 − ν²) — a real 3D effect of wide springs, approximated by one element layer.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from inwheel.beam import build_beam_model
+from inwheel.calculix.deck import (
+    BeamSection,
+    CcxModel,
+    ElementBlock,
+    Fix,
+    RigidBody,
+    SolidSection,
+    Step,
+    Transform,
+    node_set,
+)
+from inwheel.calculix.mesh import MeshOptions, PlaneMesh, mesh_one_piece, mesh_springs
+from inwheel.design import Design
+from inwheel.geometry import WheelGeometry, rotation
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+ModelKind = Literal["springs", "onepiece", "beam"]
+WidthMode = Literal["plane", "expanded"]
+STUB = 0.5  # length of the rigid end stubs of the beam model, in section heights
+LINK_STIFFNESS = 1000.0  # modulus of the beam model's rigid links / the spring's
+SLICE = 0.02  # thin-slice thickness / smallest section height, for exact plane stress
+
+
+@dataclass(frozen=True)
+class WheelModel:
+    """A wheel ready for :func:`~inwheel.calculix.deck.write_deck` (``ccx`` without steps;
+    steps are added per load case). ``hub``/``hub_rot``: the hub's reference and rotation
+    nodes. ``hub_side``/``rim_side``: node sets whose reactions are the forces the springs
+    put on hub/rim. ``scale``: model width / B (loads are multiplied by it, reactions and
+    energies divided). ``mesh``: the plane mesh (None for beams); ``beam_nodes``: (N, m, 2)
+    beam node positions per spring (beam model). ``elements_per_spring``."""
+
+    kind: ModelKind
+    ccx: CcxModel
+    hub: int
+    hub_rot: int
+    hub_side: str
+    rim_side: str
+    scale: float
+    width_mode: WidthMode
+    mesh: PlaneMesh | None
+    beam_nodes: FloatArray | None
+    beam_node_ids: IntArray | None
+    elements_per_spring: int
+    reaction_sign: float = 1.0
+    rotation_dof: int = 3
+
+
+def _slice(geom: WheelGeometry, width: float, mode: WidthMode) -> float:
+    if mode == "expanded":
+        return width
+    sp = geom.spoke
+    h_min = float(np.min(sp.height_at(np.linspace(0.0, sp.length, 400))))
+    return SLICE * h_min
+
+
+def plane_model(design: Design, geom: WheelGeometry, opts: MeshOptions,
+                mode: WidthMode = "plane", one_piece: bool = False) -> WheelModel:
+    """Plane-stress model: the springs between rigid bodies, or the one-piece wheel."""
+    mesh = (mesh_one_piece(geom, opts) if one_piece
+            else mesh_springs(geom, opts, design.joints.pin_radius))
+    n = mesh.n_nodes
+    ids = np.arange(1, n + 1, dtype=np.int64)
+    extra: list[tuple[float, float]] = []
+
+    def new_node(x: float, y: float) -> int:
+        extra.append((x, y))
+        return n + len(extra)
+
+    hub = new_node(0.0, 0.0)
+    hub_rot = new_node(0.0, 0.0)
+    nsets: list[tuple[str, IntArray]] = []
+    rigid: list[RigidBody] = []
+    fixes: list[Fix] = []
+    hub_members: list[int] = []
+    hub_side: list[int] = []
+    rim_side: list[int] = []
+    sp = geom.spoke
+    if one_piece:
+        bore = mesh.groups["bore"] + 1
+        rim = mesh.groups["rim_outer"] + 1
+        hub_members += bore.tolist()
+        hub_side += bore.tolist()
+        rim_side += rim.tolist()
+        nsets.append(node_set("RIMFIX", rim))
+        fixes.append(Fix("RIMFIX", 1, 2))
+    else:
+        n_sp = geom.n_spokes
+        betas = geom.spoke_angles()
+        for k in range(n_sp):
+            R = rotation(float(betas[k]))
+            if sp.rim_joint == "fixed":
+                g = mesh.groups[f"rim_end/{k}"] + 1
+                rim_side += g.tolist()
+            else:
+                g = mesh.groups[f"rim_pin/{k}"] + 1
+                p = R @ sp.rim_pin
+                pin, prot = new_node(*p), new_node(*p)
+                nsets.append(node_set(f"PINR{k}", g))
+                rigid.append(RigidBody(f"PINR{k}", pin, prot))
+                fixes += [Fix(pin, 1, 2), Fix(prot, 1, 2)]
+                rim_side += g.tolist()
+            if sp.hub_joint == "fixed":
+                g = mesh.groups[f"hub_end/{k}"] + 1
+                hub_members += g.tolist()
+                hub_side += g.tolist()
+            else:
+                g = mesh.groups[f"hub_pin/{k}"] + 1
+                p = R @ sp.hub_pin
+                pin, prot = new_node(*p), new_node(*p)
+                nsets.append(node_set(f"PINH{k}", g))
+                rigid.append(RigidBody(f"PINH{k}", pin, prot))
+                fixes.append(Fix(prot, 1, 2))
+                hub_members.append(pin)
+                hub_side += g.tolist()
+        if sp.rim_joint == "fixed":
+            nsets.append(node_set("RIMFIX", rim_side))
+            fixes.append(Fix("RIMFIX", 1, 2))
+    nsets += [node_set("HUBTIE", hub_members), node_set("HUBSIDE", hub_side),
+              node_set("RIMSIDE", rim_side), node_set("HUBREF", [hub]),
+              node_set("HUBNODES", [hub, hub_rot])]
+    rigid.append(RigidBody("HUBTIE", hub, hub_rot))
+    fixes.append(Fix(hub_rot, 1, 2))
+    width = design.wheel.width
+    t = _slice(geom, width, mode)
+    blocks = []
+    if mesh.quads.shape[0]:
+        blocks.append(ElementBlock("CPS8R", "EQUAD", mesh.quads + 1, 1))
+    if mesh.trias.shape[0]:
+        blocks.append(ElementBlock("CPS6", "ETRIA", mesh.trias + 1, mesh.quads.shape[0] + 1))
+    coords = np.vstack([mesh.nodes, np.array(extra)])
+    all_ids = np.concatenate([ids, np.arange(n + 1, n + len(extra) + 1, dtype=np.int64)])
+    m = design.material
+    ccx = CcxModel(
+        title=f"inwheel {design.name} {'one-piece' if one_piece else 'springs'} plane stress",
+        node_ids=all_ids, nodes=np.column_stack([coords, np.zeros(len(coords))]),
+        blocks=tuple(blocks), material=("SPRING", m.E, m.nu),
+        solid_sections=tuple(SolidSection(b.elset, t) for b in blocks),
+        nsets=tuple(nsets), rigid_bodies=tuple(rigid), fixes=tuple(fixes))
+    n_sp = geom.n_spokes
+    per = (mesh.n_elements if one_piece else mesh.n_elements // n_sp)
+    return WheelModel(kind="onepiece" if one_piece else "springs", ccx=ccx, hub=hub,
+                      hub_rot=hub_rot, hub_side="HUBSIDE", rim_side="RIMSIDE",
+                      scale=t / width, width_mode=mode, mesh=mesh, beam_nodes=None,
+                      beam_node_ids=None, elements_per_spring=per)
+
+
+def beam_model(design: Design, geom: WheelGeometry, elements: int | None = None,
+               mode: WidthMode = "plane") -> WheelModel:
+    """B32R model: per spring, ``elements`` quadratic beams over the flexible part, corner
+    nodes at the built-in beam model's nodes, mid nodes on the centerline at mid-arc, the
+    section B × H of the built-in model's element (H at mid-arc). Rigid ends as the built-in
+    solver: a fixed end clamped at ``s_rim`` (rim) or joined rigidly to the hub centre at
+    ``s_hub``; a revolute end joined rigidly to its pin, which turns freely.
+
+    Rigid links: CalculiX ties only the translations of a beam node in a ``*RIGID BODY`` (a
+    single tied end acts as a hinge), so ends are joined by stiff beams instead (the thesis's
+    "stiff beams" to the hub centre): modulus ``LINK_STIFFNESS`` × E, the largest section.
+    Beams meeting at an angle share a rigid CalculiX knot; a pin is two nodes with equal
+    translations (``*EQUATION``, exact for any rotation). Reactions are read at the rim."""
+    sp = geom.spoke
+    ne = design.mesh.elements if elements is None else elements
+    bm = build_beam_model(sp, design.material, ne, design.mesh.shear)
+    s = bm.s
+    s_mid = 0.5 * (s[:-1] + s[1:])
+    n_sp = geom.n_spokes
+    betas = geom.spoke_angles()
+    npp = 2 * ne + 1
+    coords: list[FloatArray] = []
+    sconn = []
+    for k in range(n_sp):
+        pts = np.empty((npp, 2))
+        pts[0::2] = bm.X0
+        pts[1::2] = sp.spline.point_at(s_mid)
+        coords.append(pts @ rotation(float(betas[k])).T)
+        base = k * npp + 1
+        e = np.arange(ne)
+        sconn.append(np.column_stack([base + 2 * e, base + 2 * e + 1, base + 2 * e + 2]))
+    xy: list[tuple[float, float]] = [(float(p[0]), float(p[1])) for p in np.vstack(coords)]
+    n = len(xy)
+
+    def new_node(p: FloatArray | tuple[float, float]) -> int:
+        xy.append((float(p[0]), float(p[1])))
+        return len(xy)
+
+    hub = new_node((0.0, 0.0))
+    links: list[tuple[int, int, int]] = []
+
+    def link(a: int, b: int) -> None:
+        pa, pb = np.array(xy[a - 1]), np.array(xy[b - 1])
+        links.append((a, new_node(0.5 * (pa + pb)), b))
+
+    fixes: list[Fix] = []
+    equations: list[tuple[int, int]] = []
+    rim_side: list[int] = []
+    for k in range(n_sp):
+        R = rotation(float(betas[k]))
+        first, last = k * npp + 1, (k + 1) * npp
+        if sp.rim_joint == "fixed":
+            fixes.append(Fix(first, 1, 6))
+            rim_side.append(first)
+        else:
+            pin = new_node(R @ sp.rim_pin)
+            link(pin, first)
+            fixes.append(Fix(pin, 1, 3))
+            rim_side.append(pin)
+        if sp.hub_joint == "fixed":
+            link(hub, last)
+        else:
+            pa = new_node(R @ sp.hub_pin)
+            pb = new_node(R @ sp.hub_pin)
+            link(hub, pa)
+            link(pb, last)
+            equations.append((pb, pa))
+    # the hub's rotation: a stiff arm from the centre to a guide node; the locked hub holds
+    # the guide node's translation equal to the centre's (exact: no rotation at all), the
+    # free hub leaves it. (CalculiX rejects rotational constraints at this knot.)
+    ga = math.pi / n_sp + 0.5 * float(np.arctan2(sp.hub_pin[1], sp.hub_pin[0]))
+    guide = new_node((0.5 * geom.hub_radius * math.cos(ga), 0.5 * geom.hub_radius * math.sin(ga)))
+    link(hub, guide)
+    if design.load.hub_rotation == "locked":
+        equations.append((guide, hub))
+    nodes = np.array(xy)
+    interior = np.concatenate([np.arange(k * npp + 2, (k + 1) * npp) for k in range(n_sp)])
+    # both hub nodes share the load frame, so the locking equations mean equal translations
+    nsets = [node_set("RIMSIDE", rim_side), node_set("HUBREF", [hub, guide]),
+             node_set("HUBNODES", [hub, guide]), node_set("INPLANE", interior)]
+    fixes += [Fix("INPLANE", 3, 3), Fix(hub, 3, 3), Fix(guide, 3, 3)]
+    width = design.wheel.width
+    b = _slice(geom, width, mode)
+    blocks = []
+    sections = []
+    all_conn = np.stack(sconn)  # (N, ne, 3)
+    for j in range(ne):
+        blocks.append(ElementBlock("B32R", f"EB{j + 1}", all_conn[:, j, :], 1 + j * n_sp))
+        sections.append(BeamSection(f"EB{j + 1}", b, float(bm.H[j])))
+    blocks.append(ElementBlock("B32R", "ELINK", np.array(links, dtype=np.int64),
+                               1 + ne * n_sp))
+    sections.append(BeamSection("ELINK", b, float(np.max(bm.H)), material="LINK"))
+    m = design.material
+    ccx = CcxModel(
+        title=f"inwheel {design.name} B32R beams", node_ids=np.arange(1, len(nodes) + 1),
+        nodes=np.column_stack([nodes, np.zeros(len(nodes))]), blocks=tuple(blocks),
+        material=("SPRING", m.E, m.nu), beam_sections=tuple(sections), nsets=tuple(nsets),
+        fixes=tuple(fixes), equations=tuple(equations),
+        extra_materials=(("LINK", LINK_STIFFNESS * m.E, m.nu),))
+    return WheelModel(kind="beam", ccx=ccx, hub=hub, hub_rot=guide, hub_side="RIMSIDE",
+                      rim_side="RIMSIDE", scale=b / width, width_mode=mode, mesh=None,
+                      beam_nodes=nodes[:n].reshape(n_sp, npp, 2),
+                      beam_node_ids=np.arange(1, n + 1, dtype=np.int64).reshape(n_sp, npp),
+                      elements_per_spring=ne, reaction_sign=-1.0, rotation_dof=6)
+
+
+def load_steps(design: Design, model: WheelModel, direction_deg: float, values: list[float],
+               *, initial: float = 0.1, maximum: float = 0.25, minimum: float = 1e-5,
+               max_increments: int = 300, nlgeom: bool = True) -> tuple[Transform, list[Step]]:
+    """The local system of the hub node (1 along the load, 2 across) and one step per load
+    value in ``values`` (each step ramps from the previous value to this one)."""
+    a = math.radians(direction_deg)
+    tr = Transform("HUBREF", (math.cos(a), math.sin(a), 0.0), (-math.sin(a), math.cos(a), 0.0))
+    locked = design.load.hub_rotation == "locked"
+    steps = []
+    for i, v in enumerate(values):
+        if design.load.type == "force":
+            cl = ((model.hub, 1, v * model.scale),)
+            pres: tuple[Fix, ...] = ()
+        else:
+            cl = ()
+            pres = (Fix(model.hub, 1, 1, v),)
+        if locked and model.kind != "beam":  # the beam model locks by an equation
+            pres = pres + (Fix(model.hub_rot, 3, 3),)
+        steps.append(Step(nlgeom=nlgeom, initial=initial, maximum=maximum, minimum=minimum,
+                          max_increments=max_increments, cloads=cl, prescribed=pres,
+                          print_nsets=("HUBNODES", model.hub_side),
+                          energy_elset="EALL" if i == 0 else None, frd=True,
+                          frd_3d=model.kind == "beam"))
+    return tr, steps

@@ -1,0 +1,192 @@
+"""Running ccx: a temporary folder per run, a timeout, the status (``.sta``) and convergence
+(``.cvg``) files read back, and every failure turned into a clear error. The folder is always
+removed, also on errors, timeouts and interrupts (pass ``keep=`` a folder to keep the files).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import re
+import shutil
+import signal
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from inwheel.errors import ConvergenceError, InwheelError, MissingDependencyError
+
+log = logging.getLogger(__name__)
+
+CCX_INSTALL = "sudo apt-get update && sudo apt-get install calculix-ccx"
+JOB = "wheel"
+TEMP_PREFIX = "inwheel-ccx-"
+
+
+class CalculixError(InwheelError):
+    """ccx failed (input error, killed, timed out); the message quotes ccx's own words."""
+
+
+@dataclass(frozen=True)
+class Increment:
+    """One line of the ``.sta`` file: step, increment, attempts, iterations, step time
+    reached (load factor of the step when the period is 1)."""
+
+    step: int
+    increment: int
+    attempts: str
+    iterations: int
+    total_time: float
+    step_time: float
+    increment_size: float
+
+
+@dataclass(frozen=True)
+class RunOutput:
+    """What a ccx run left: the ``.dat`` text, the ``.frd`` text (may be empty), the status
+    increments, the convergence log text, ccx's stdout, wall time (s)."""
+
+    dat: str
+    frd: str
+    increments: tuple[Increment, ...]
+    cvg: str
+    stdout: str
+    wall_s: float
+
+
+def find_ccx(executable: str | None = None) -> str:
+    """The ccx executable (``executable``, the ``INWHEEL_CCX`` variable, or ``ccx`` on PATH),
+    or :class:`MissingDependencyError` with the install command."""
+    name = executable or os.environ.get("INWHEEL_CCX") or "ccx"
+    path = shutil.which(name)
+    if path is None:
+        raise MissingDependencyError(
+            f"the CalculiX solver executable {name!r} was not found on PATH; install it with: "
+            f"{CCX_INSTALL} (or set INWHEEL_CCX to its path)")
+    return path
+
+
+def ccx_version(executable: str | None = None, timeout: float = 20.0) -> str:
+    """The version ccx reports (``ccx -v``), e.g. ``2.20``."""
+    exe = find_ccx(executable)
+    proc = subprocess.run([exe, "-v"], capture_output=True, text=True, timeout=timeout,
+                          check=False)
+    m = re.search(r"Version\s+([0-9][0-9.]*)", proc.stdout + proc.stderr)
+    return m.group(1) if m else (proc.stdout + proc.stderr).strip()[:60]
+
+
+def parse_sta(text: str) -> tuple[Increment, ...]:
+    """Increments of a ``.sta`` file (converged ones carry a plain attempt number; failed
+    attempts end in ``U``)."""
+    out = []
+    for line in text.splitlines():
+        p = line.split()
+        if len(p) == 7 and p[0].isdigit() and p[1].isdigit():
+            try:
+                out.append(Increment(int(p[0]), int(p[1]), p[2], int(p[3]), float(p[4]),
+                                     float(p[5]), float(p[6])))
+            except ValueError:
+                continue
+    return tuple(out)
+
+
+def _errors(stdout: str) -> list[str]:
+    lines = stdout.splitlines()
+    msgs = []
+    for i, line in enumerate(lines):
+        if "*ERROR" in line:
+            msgs.append(" ".join(s.strip() for s in lines[i:i + 3] if s.strip()))
+    return msgs
+
+
+def run_ccx(deck: str, *, executable: str | None = None, timeout: float = 600.0,
+            threads: int = 1, keep: Path | None = None, workdir: Path | None = None,
+            load_scale: float = 1.0, load_unit: str = "") -> RunOutput:
+    """Run ``deck`` with ccx in a new temporary folder (under ``workdir`` if given) and return
+    its output. Raises :class:`MissingDependencyError` (no ccx), :class:`CalculixError`
+    (input error, killed, timeout), :class:`ConvergenceError` (too many cut-backs; carries the
+    last converged load factor, worded with ``load_scale``/``load_unit``)."""
+    exe = find_ccx(executable)
+    folder = Path(tempfile.mkdtemp(prefix=TEMP_PREFIX, dir=workdir))
+    t0 = time.perf_counter()
+    try:
+        (folder / f"{JOB}.inp").write_text(deck, "utf-8")
+        env = dict(os.environ, OMP_NUM_THREADS=str(threads),
+                   CCX_NPROC_EQUATION_SOLVER=str(threads), CCX_NPROC_RESULTS=str(threads))
+        proc = subprocess.Popen([exe, "-i", JOB], cwd=folder, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, env=env,
+                                start_new_session=True)
+        try:
+            stdout, _ = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            _kill(proc)
+            inc = parse_sta(_read(folder / f"{JOB}.sta"))
+            done = _last_converged(inc)
+            raise CalculixError(
+                f"ccx did not finish within the timeout of {timeout:g} s (killed; it had "
+                f"reached load factor {done:.3g} of its step); raise the timeout or coarsen "
+                "the mesh") from None
+        except BaseException:
+            _kill(proc)
+            raise
+        wall = time.perf_counter() - t0
+        sta = _read(folder / f"{JOB}.sta")
+        inc = parse_sta(sta)
+        out = RunOutput(dat=_read(folder / f"{JOB}.dat"), frd=_read(folder / f"{JOB}.frd"),
+                        increments=inc, cvg=_read(folder / f"{JOB}.cvg"), stdout=stdout,
+                        wall_s=wall)
+        if keep is not None:
+            keep.mkdir(parents=True, exist_ok=True)
+            for f in folder.iterdir():
+                shutil.copy2(f, keep / f.name)
+        _check(out, proc.returncode, load_scale, load_unit)
+        log.info("ccx finished in %.2f s, %d increments", wall, len(inc))
+        return out
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text("utf-8", errors="replace")
+    except FileNotFoundError:
+        return ""
+
+
+def _kill(proc: subprocess.Popen[str]) -> None:
+    """Stop the ccx process we started (its own process group) and reap it."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:  # pragma: no cover - already gone
+            pass
+    proc.wait()
+
+
+def _last_converged(inc: tuple[Increment, ...]) -> float:
+    good = [i.step_time for i in inc if not i.attempts.endswith("U")]
+    return good[-1] if good else 0.0
+
+
+def _check(out: RunOutput, returncode: int, load_scale: float, load_unit: str) -> None:
+    errs = _errors(out.stdout)
+    text = out.stdout
+    if "too many cutbacks" in text or "increment size smaller than minimum" in text or (
+            "exceeded" in text and "increments" in text):
+        done = _last_converged(out.increments)
+        steps = {i.step for i in out.increments}
+        raise ConvergenceError(
+            f"ccx did not converge: {errs[0] if errs else 'too many cut-backs'}; the last "
+            f"converged load factor of step {max(steps) if steps else 1} was {done:.4g} "
+            f"({done * load_scale:.4g} {load_unit}); the wheel may buckle or snap through, or "
+            "the mesh is too coarse", last_converged=done, last_converged_load=done * load_scale)
+    if errs:
+        raise CalculixError("ccx stopped with an error: " + "; ".join(errs[:3]))
+    if returncode != 0:
+        raise CalculixError(f"ccx was stopped (exit status {returncode}); its last words: "
+                            + " ".join(text.strip().splitlines()[-3:]))
+    if "Job finished" not in text:
+        raise CalculixError("ccx ended without finishing the job; its last words: "
+                            + " ".join(text.strip().splitlines()[-3:]))
