@@ -125,7 +125,9 @@ class LoadSpec:
     half a spring pitch (0 … 180/N_SPK degrees). ``hub_rotation``: ``locked`` (the thesis's
     ANSYS model) or ``free`` (a non-powered wheel on a bearing). ``design_stress`` (S_D, MPa)
     and ``target_stiffness`` (K_D, N/mm) are the design criteria; ``max_load`` (N) the
-    overload used for the force–travel curve (default 2 × value for force loads)."""
+    overload used for the force–travel curve (default 2 × value for force loads);
+    ``travel`` (mm) the wheel travel the design must allow at the maximum load (a design
+    criterion, e.g. 15 mm for SPEC §8.1; checked by the report)."""
 
     type: LoadType = "force"
     value: float = 200.0
@@ -135,6 +137,7 @@ class LoadSpec:
     design_stress: float | None = None
     target_stiffness: float | None = None
     max_load: float | None = None
+    travel: float | None = None
 
 
 @dataclass(frozen=True)
@@ -481,6 +484,8 @@ def validate(d: Design) -> None:
         pos(ld.design_stress, "load.design_stress", "MPa")
     if ld.target_stiffness is not None:
         pos(ld.target_stiffness, "load.target_stiffness", "N/mm")
+    if ld.travel is not None:
+        pos(ld.travel, "load.travel")
     if m.elements < 2:
         raise InputError(f"must be at least 2, got {m.elements}", "mesh.elements")
     if sv.steps < 1 or sv.max_iterations < 1 or sv.max_cuts < 0:

@@ -110,6 +110,8 @@ def report_data(design: Design, *, rank: bool = True, travel_required: float | N
     maximum = analyze(replace(design, load=replace(ld, value=max_value, max_load=None)),
                       curve=False, torsion=False)
     ranking = rank_materials(design) if rank else None
+    if travel_required is None:
+        travel_required = ld.travel  # the design's own criterion, unless overridden
     return ReportData(design, geom, prof, nominal, maximum, ranking, travel_required, run)
 
 
@@ -180,7 +182,7 @@ def requirement_checks(data: ReportData) -> list[Check]:
         out.append(Check("wheel travel", f"≥ {data.travel_required:g} mm at maximum load",
                          travel, t_max >= data.travel_required))
     else:
-        out.append(Check("wheel travel", "— (give --travel)", travel, None))
+        out.append(Check("wheel travel", "— (give load.travel or --travel)", travel, None))
     gap = data.geometry.clearance
     out.append(Check("clearance between springs", f"≥ {d.wheel.min_clearance:g} mm",
                      "n/a (one spring)" if math.isinf(gap) else f"{gap:.2f} mm",
