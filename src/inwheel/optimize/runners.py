@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import tomllib
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass
@@ -64,23 +65,43 @@ def _evaluate_task(problem: Problem, u: FloatArray, index: int) -> Evaluation:
 
 
 class PoolExecutor:
-    """A local process pool of ``workers`` processes (forkserver start: safe with threads)."""
+    """A local process pool of ``workers`` processes.
+
+    The pool starts on the first batch, after this process has evaluated that batch's first
+    point itself: on Linux the workers are then forked from a process whose compiled beam
+    kernels are loaded, so they start in milliseconds instead of re-importing and reloading
+    the numba cache (about 1.5–5 s each). Elsewhere they are spawned. At fork time the only
+    other thread is an algorithm's helper thread (differential evolution), blocked on a queue
+    and holding no lock the workers use."""
 
     def __init__(self, workers: int) -> None:
         if workers < 1:
             raise InputError(f"must be at least 1, got {workers}", "--workers")
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
-
         self.name = f"pool({workers})"
         self.workers = workers
-        ctx = mp.get_context("forkserver")
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+        self._pool: Any = None
+
+    def _start(self) -> None:
+        import multiprocessing as mp
+        import sys
+        from concurrent.futures import ProcessPoolExecutor
+
+        method = os.environ.get("INWHEEL_MP_START") or (
+            "fork" if sys.platform.startswith("linux") else "spawn")
+        self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                         mp_context=mp.get_context(method))
 
     def run(self, problem: Problem, items: Sequence[tuple[int, FloatArray]]
             ) -> Iterator[Evaluation]:
         from concurrent.futures import as_completed
 
+        items = list(items)
+        if self._pool is None and items:
+            i0, u0 = items.pop(0)
+            yield evaluate(problem, u0, i0)        # warms this process before the fork
+            self._start()
+        if not items:
+            return
         futs = [self._pool.submit(_evaluate_task, problem, u, i) for i, u in items]
         try:
             for f in as_completed(futs):
@@ -90,7 +111,9 @@ class PoolExecutor:
                 f.cancel()
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
 
 
 class DaskExecutor:
