@@ -11,15 +11,17 @@ bound checks and the process pool start. The best design is re-analysed independ
 
     python benchmarks/bench_optimize.py                      # all problems and algorithms
     python benchmarks/bench_optimize.py --problems fixed --algorithms cmaes --workers 2
-    python benchmarks/bench_optimize.py --json bench.json
+    python benchmarks/bench_optimize.py --seeds 1,2,3,4,5 --json bench.json
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import platform
+import statistics
 import sys
 import time
 from dataclasses import replace
@@ -76,35 +78,51 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--algorithms", default="anneal,cmaes,de")
     ap.add_argument("--workers", default="1", help="comma list, e.g. 1,2")
     ap.add_argument("--budget", type=int, default=3000, help="evaluation cap per run")
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seeds", default="1", help="comma list of seeds, e.g. 1,2,3,4,5")
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
     rows = []
     # warm the numba caches so the first run does not pay for compilation
     analyze(load_design(PROBLEMS["fixed"]), curve=False, torsion=False)
-    for p in args.problems.split(","):
-        for a in args.algorithms.split(","):
-            for w in (int(v) for v in args.workers.split(",")):
-                if a == "anneal" and w > 1:
-                    continue          # annealing is sequential: one point per step
-                r = bench_one(p, a, args.budget, w, args.seed)
-                rows.append(r)
-                print(f"{p:9s} {a:7s} w={w}  {'reached' if r['reached'] else 'NOT reached':11s}"
-                      f" {r['evaluations']:6d} evals {r['wall_s']:8.1f} s  "
-                      f"K {min(r['K_N_per_mm']):.2f}-{max(r['K_N_per_mm']):.2f}  "
-                      f"S {r['max_stress_MPa']:.2f}", file=sys.stderr, flush=True)
+    grid = itertools.product(args.problems.split(","), args.algorithms.split(","),
+                             (int(v) for v in args.workers.split(",")),
+                             (int(v) for v in args.seeds.split(",")))
+    for p, a, w, seed in grid:
+        if a == "anneal" and w > 1:
+            continue          # annealing is sequential: one point per step
+        r = bench_one(p, a, args.budget, w, seed)
+        rows.append(r)
+        print(f"{p:9s} {a:7s} w={w} seed {seed} "
+              f"{'reached' if r['reached'] else 'NOT reached':11s}"
+              f" {r['evaluations']:6d} evals {r['wall_s']:8.1f} s  "
+              f"K {min(r['K_N_per_mm']):.2f}-{max(r['K_N_per_mm']):.2f}  "
+              f"S {r['max_stress_MPa']:.2f}", file=sys.stderr, flush=True)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}; load average {os.getloadavg()[0]:.2f}")
     print()
-    print("| problem | algorithm | workers | targets met | evaluations | wall (s) | ms/eval "
-          "| K (N/mm) | max stress (MPa) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| problem | algorithm | workers | seed | targets met | evaluations | wall (s) "
+          "| ms/eval | K (N/mm) | max stress (MPa) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         k = r["K_N_per_mm"]
-        print(f"| {r['problem']} | {r['algorithm']} | {r['workers']} | "
+        print(f"| {r['problem']} | {r['algorithm']} | {r['workers']} | {r['seed']} | "
               f"{'yes' if r['reached'] else 'no'} | {r['evaluations']} | {r['wall_s']:.1f} | "
               f"{r['ms_per_evaluation']:.0f} | {min(k):.2f}–{max(k):.2f} | "
               f"{r['max_stress_MPa']:.2f} |")
+    groups: dict[tuple[str, str, int], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["problem"], r["algorithm"], r["workers"]), []).append(r)
+    if any(len(g) > 1 for g in groups.values()):
+        print()
+        print("| problem | algorithm | workers | seeds met | median evaluations (min–max) "
+              "| median wall (s) (min–max) |")
+        print("|---|---|---|---|---|---|")
+        for (p, a, w), g in groups.items():
+            ev = [r["evaluations"] for r in g]
+            wa = [r["wall_s"] for r in g]
+            print(f"| {p} | {a} | {w} | {sum(r['reached'] for r in g)}/{len(g)} | "
+                  f"{statistics.median(ev):.0f} ({min(ev)}–{max(ev)}) | "
+                  f"{statistics.median(wa):.1f} ({min(wa):.1f}–{max(wa):.1f}) |")
     if args.json:
         Path(args.json).write_text(json.dumps({"rows": rows}, indent=2) + "\n", "utf-8")
     return 0

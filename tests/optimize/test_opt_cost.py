@@ -100,3 +100,16 @@ def test_evaluate_invalid_geometry_is_recorded_and_penalized() -> None:
     assert "spring" in e.reason and e.stiffness.size == 0
     assert e.cost == pytest.approx(prob.cost.penalty * (1 + (1.0 - prob.start[0]) ** 2))
     assert e.cost > 10 * prob.cost.C   # worse than any sensible design
+
+
+@pytest.mark.parametrize("objective", ["stress", "mass", "fluctuation"])
+def test_constrained_objectives_on_a_real_evaluation(objective: str) -> None:
+    prob = problem_from_design(small_design(objective=objective))
+    e = evaluate(prob, np.array(prob.start), 0)
+    c = prob.cost
+    vk = max(0.0, float(np.max(np.abs(e.stiffness - 30.0))) / 30.0 - 0.02)
+    vs = max(0.0, e.max_stress / 30.0 - 1.0)
+    f = {"stress": e.max_stress / 30.0, "mass": 1.0, "fluctuation": 100 * e.fluctuation}
+    # at the start design the volume equals the reference volume
+    assert e.cost == pytest.approx(f[objective] + 100.0 * (vk + vs), rel=1e-9)
+    assert c.penalty == 1e4

@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from inwheel.errors import ConvergenceError, InputError
-from inwheel.optimize.problem import CostSpec, Problem
+from inwheel.optimize.problem import CostSpec, Problem, springs_volume
 
 log = logging.getLogger(__name__)
 
@@ -150,10 +150,7 @@ def evaluate(problem: Problem, u: FloatArray, index: int = -1) -> Evaluation:
     S = float(resp.max_stress_MPa)
     if not (np.all(np.isfinite(K)) and math.isfinite(S)) or np.any(K <= 0):
         return bad("failed", f"non-physical result (K = {K.tolist()}, S = {S})")
-    geom = prepared.geometry
-    sp = geom.spoke
-    s = np.linspace(0.0, sp.length, 201)
-    volume = float(design.wheel.n_spokes * sp.width * np.trapezoid(sp.height_at(s), s))
+    volume = springs_volume(prepared.geometry.spoke, design.wheel.n_spokes)
     fl = float(resp.fluctuation)
     c = objective_cost(K, S, fl, volume, spec)
     return Evaluation(index, u, x, c, "ok", "", K, S, fl, volume,

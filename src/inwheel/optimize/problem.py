@@ -279,10 +279,13 @@ def spring_volume(design: Design) -> float:
     must be valid)."""
     from inwheel.geometry import build_wheel
 
-    sp = build_wheel(design, check=False).spoke
-    s = np.linspace(0.0, sp.length, 401)
-    h = sp.height_at(s)
-    return float(design.wheel.n_spokes * sp.width * np.trapezoid(h, s))
+    return springs_volume(build_wheel(design, check=False).spoke, design.wheel.n_spokes)
+
+
+def springs_volume(spoke: Any, n_spokes: int) -> float:
+    """N · B · ∫ H ds (mm³), trapezoid rule on 401 points along the whole centerline."""
+    s = np.linspace(0.0, spoke.length, 401)
+    return float(n_spokes * spoke.width * np.trapezoid(spoke.height_at(s), s))
 
 
 def problem_from_design(design: Design, *, algorithm: str | None = None,
