@@ -233,8 +233,6 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     _check_out(args.json, "--json")
     _check_out(args.plot, "--plot", (".png", ".svg", ".pdf"))
     _check_out(args.design_out, "--design-out", (".toml",))
-    if args.design_out and Path(args.design_out).exists():
-        raise InputError(f"{args.design_out} exists (nothing was overwritten)", "--design-out")
     bar = ProgressBar(not args.quiet)
 
     if args.resume:
@@ -318,8 +316,6 @@ def cmd_runs_show(args: argparse.Namespace) -> int:
     _check_out(args.plot, "--plot", (".png", ".svg", ".pdf"))
     _check_out(args.design_out, "--design-out", (".toml",))
     _check_out(args.json, "--json")
-    if args.design_out and Path(args.design_out).exists():
-        raise InputError(f"{args.design_out} exists (nothing was overwritten)", "--design-out")
     res = load_result(args.run)
     with RunStore.open(args.run, readonly=True) as store:
         sessions = store.sessions()
