@@ -46,7 +46,8 @@ def test_optimize_json_plot_design_out(tmp_path: Path, design: Path,
 def test_resume_cli_extends_budget(tmp_path: Path, design: Path) -> None:
     out = tmp_path / "run.db"
     assert main(["optimize", str(design), "--out", str(out), "--budget", "4", "--quiet"]) == 0
-    assert main(["optimize", "--resume", str(out), "--budget", "8", "--quiet",
+    assert (tmp_path / "run.png").stat().st_size > 1000       # the picture by default
+    assert main(["optimize", "--resume", str(out), "--budget", "8", "--quiet", "--no-plot",
                  "--json", str(tmp_path / "o.json")]) == 0
     assert json.loads((tmp_path / "o.json").read_text())["evaluations"] == 8
 
@@ -88,7 +89,7 @@ def test_existing_out_and_bad_resume(tmp_path: Path, design: Path,
 def test_spring_count_study(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     d = write_design(tmp_path / "d.toml", small_raw(budget=6))
     assert main(["optimize", str(d), "--n-spokes", "6,7", "--out", str(tmp_path / "s.db"),
-                 "--quiet", "--json", str(tmp_path / "s.json")]) == 0
+                 "--quiet", "--no-plot", "--json", str(tmp_path / "s.json")]) == 0
     out = capsys.readouterr().out
     assert "spring-count study" in out and "best: N_SPK = " in out
     assert (tmp_path / "s.n6.db").exists() and (tmp_path / "s.n7.db").exists()

@@ -44,7 +44,9 @@ def register(sub: Any) -> None:
     p.add_argument("--json", metavar="FILE",
                    help="write the best design's analysis (analyze --json keys) plus "
                         "evaluations, wall_s, run")
-    p.add_argument("--plot", metavar="FILE", help="write the best design's picture")
+    p.add_argument("--plot", metavar="FILE",
+                   help="the best design's picture (default: RUN.png beside the run store)")
+    p.add_argument("--no-plot", action="store_true", help="do not draw the best design")
     p.add_argument("--design-out", metavar="FILE", help="write the best design (TOML)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_optimize)
@@ -181,11 +183,14 @@ def _finish(res: Any, args: argparse.Namespace, design_path: str | None) -> int:
         rec.update(_run_json(res))
         Path(args.json).write_text(json.dumps(rec, indent=2) + "\n", "utf-8")
         print(f"wrote {args.json}")
-    if args.plot:
+    plot = args.plot
+    if plot is None and not args.no_plot and res.path is not None:
+        plot = str(Path(res.path).with_suffix(".png"))
+    if plot:
         from inwheel.plot import analysis_figure, save_figure
 
-        save_figure(analysis_figure(resp, prepare(best).geometry), args.plot)
-        print(f"wrote {args.plot}")
+        save_figure(analysis_figure(resp, prepare(best).geometry), plot)
+        print(f"wrote {plot}")
     return 0
 
 
