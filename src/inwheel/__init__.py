@@ -6,17 +6,34 @@ The public API, usable from a notebook::
     d = load_design("examples/handtruck_fixed.toml")
     r = analyze(d)
     r.stiffness_N_per_mm, r.max_stress_MPa, r.fluctuation
+
+Names are imported on first use (PEP 562), so ``inwheel --help`` starts without loading the
+numerics.
 """
 
 from __future__ import annotations
 
-from inwheel.analysis import WheelResponse, analyze, prepare
-from inwheel.design import Design, design_from_dict, load_design, save_design
-from inwheel.errors import ConvergenceError, GeometryError, InputError, InwheelError
-from inwheel.geometry import build_wheel
-from inwheel.materials import Material, get_material
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+_EXPORTS = {
+    "WheelResponse": "inwheel.analysis",
+    "analyze": "inwheel.analysis",
+    "prepare": "inwheel.analysis",
+    "Design": "inwheel.design",
+    "design_from_dict": "inwheel.design",
+    "load_design": "inwheel.design",
+    "save_design": "inwheel.design",
+    "ConvergenceError": "inwheel.errors",
+    "GeometryError": "inwheel.errors",
+    "InputError": "inwheel.errors",
+    "InwheelError": "inwheel.errors",
+    "build_wheel": "inwheel.geometry",
+    "Material": "inwheel.materials",
+    "get_material": "inwheel.materials",
+}
 
 __all__ = [
     "ConvergenceError",
@@ -35,3 +52,18 @@ __all__ = [
     "prepare",
     "save_design",
 ]
+
+if TYPE_CHECKING:
+    from inwheel.analysis import WheelResponse, analyze, prepare
+    from inwheel.design import Design, design_from_dict, load_design, save_design
+    from inwheel.errors import ConvergenceError, GeometryError, InputError, InwheelError
+    from inwheel.geometry import build_wheel
+    from inwheel.materials import Material, get_material
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'inwheel' has no attribute {name!r}")
