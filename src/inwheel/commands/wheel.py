@@ -89,9 +89,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 def cmd_analyze(args: argparse.Namespace) -> int:
     from inwheel.analysis import analyze, override, prepare
-    from inwheel.design import load_design
-
     from inwheel.commands.calculix import SOLVER_NAMES
+    from inwheel.design import load_design
 
     if args.solver != "beam" and args.solver not in SOLVER_NAMES:
         raise InputError(f"unknown solver {args.solver!r}; available: beam, "
