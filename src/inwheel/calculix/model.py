@@ -295,6 +295,7 @@ def load_steps(design: Design, model: WheelModel, direction_deg: float, values: 
     locked = design.load.hub_rotation == "locked"
     steps = []
     for i, v in enumerate(values):
+        cl: tuple[tuple[int, int, float], ...]
         if design.load.type == "force":
             cl = ((model.hub, 1, v * model.scale),)
             pres: tuple[Fix, ...] = ()

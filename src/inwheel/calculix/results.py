@@ -186,4 +186,4 @@ def principal(s: FloatArray) -> FloatArray:
     t[..., 0, 1] = t[..., 1, 0] = s[..., 3]
     t[..., 1, 2] = t[..., 2, 1] = s[..., 4]
     t[..., 2, 0] = t[..., 0, 2] = s[..., 5]
-    return np.linalg.eigvalsh(t)
+    return np.asarray(np.linalg.eigvalsh(t), dtype=np.float64)
