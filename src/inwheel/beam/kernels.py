@@ -316,6 +316,18 @@ def update_state(d, x, rim_rev, hub_rev):
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
+def congruence(T, S, out, accumulate):
+    """out (+)= Tᵀ S T for 3×3 matrices."""
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for p in range(3):
+                for q in range(3):
+                    acc += T[p, i] * S[p, q] * T[q, j]
+            out[i, j] = out[i, j] + acc if accumulate else acc
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
 def wheel_assemble(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h, a_h,
                    betas, H, d, phi_r, phi_h, A, rhs, fl, fe, Ke, Kg, rg, hub_int):
     """Assemble and condense every spring k (its frame turned by betas[k]) at hub state H
@@ -361,13 +373,8 @@ def wheel_assemble(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_
         for i in range(3):
             for j in range(3):
                 S[i, j] = A[k, m - 3 + min(i, j), abs(j - i)]
+        congruence(T, S, Kg, True)
         for i in range(3):
-            for j in range(3):
-                acc = 0.0
-                for p1 in range(3):
-                    for q1 in range(3):
-                        acc += T[p1, i] * S[p1, q1] * T[q1, j]
-                Kg[i, j] += acc
             for p1 in range(3):
                 rg[i] += T[p1, i] * rhs[k, m - 3 + p1]
     for i in range(3):
@@ -485,13 +492,8 @@ def wheel_newton(X0, L0, c0, s0, ka, kb11, kb12, rim_rev, a_r, hub_rev, Xc, P_h,
         elif rel > 1e8 * first and it > 3:
             return -1, it
         # load-frame tangent and residual
+        congruence(Q, Kg, Kz, False)
         for i in range(3):
-            for j in range(3):
-                acc = 0.0
-                for p in range(3):
-                    for q in range(3):
-                        acc += Q[p, i] * Kg[p, q] * Q[q, j]
-                Kz[i, j] = acc
             rz[i] = Q[0, i] * rg[0] + Q[1, i] * rg[1] + Q[2, i] * rg[2] + Fz[i]
         for i in range(3):
             dz[i] = dzp[i]
