@@ -39,15 +39,15 @@ def _rows(db: Path) -> list[tuple[int, float, bytes]]:
         return [(e.index, e.cost, e.u.tobytes()) for e in st.evaluations()]
 
 
-@pytest.mark.parametrize("algorithm", ["cmaes"])
-def test_sigkill_then_resume(tmp_path: Path, algorithm: str) -> None:
-    design = write_design(tmp_path / "d.toml", small_raw(algorithm=algorithm, budget=BUDGET))
-    db = tmp_path / "run.db"
+def _start_and_signal(design: Path, db: Path, sig: int, extra: list[str] = ()
+                      ) -> tuple[subprocess.Popen[bytes], int]:
+    """Start ``inwheel optimize`` and send ``sig`` to its process group once 20 evaluations
+    are committed; returns the process and the count seen just before the signal."""
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([sys.executable, "-m", "inwheel.cli", "optimize", str(design),
-                             "--out", str(db), "--quiet"], cwd=tmp_path, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True)
+                             "--out", str(db), "--quiet", "--no-plot", *extra],
+                            cwd=db.parent, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, start_new_session=True)
     try:
         t0 = time.monotonic()
         while _count(db) < 20:
@@ -55,12 +55,25 @@ def test_sigkill_then_resume(tmp_path: Path, algorithm: str) -> None:
             assert time.monotonic() - t0 < 120, "the run did not start"
             time.sleep(0.02)
         seen = _count(db)
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=30)
+        os.killpg(proc.pid, sig)
+        proc.wait(timeout=60)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
+    return proc, seen
+
+
+@pytest.mark.parametrize("algorithm, extra", [
+    ("cmaes", []),
+    ("de", ["--workers", "2"]),          # a process pool: its workers die with the group
+])
+def test_sigkill_then_resume(tmp_path: Path, algorithm: str, extra: list[str]) -> None:
+    opts = {"popsize": 3} if algorithm == "de" else {}
+    design = write_design(tmp_path / "d.toml", small_raw(algorithm=algorithm, budget=BUDGET,
+                                                         options=opts))
+    db = tmp_path / "run.db"
+    proc, seen = _start_and_signal(design, db, signal.SIGKILL, extra)
     assert proc.returncode == -signal.SIGKILL
     after_kill = _rows(db)
     n_killed = len(after_kill)
@@ -82,3 +95,15 @@ def test_sigkill_then_resume(tmp_path: Path, algorithm: str) -> None:
     assert rows == _rows(tmp_path / "full.db")            # point for point, bit for bit
     assert res.best.cost == full.best.cost
     assert res.chosen.index == full.chosen.index
+
+
+def test_ctrl_c_records_the_interruption(tmp_path: Path) -> None:
+    design = write_design(tmp_path / "d.toml", small_raw(budget=BUDGET))
+    db = tmp_path / "run.db"
+    proc, seen = _start_and_signal(design, db, signal.SIGINT)
+    assert proc.returncode == 130
+    err = proc.stderr.read().decode() if proc.stderr else ""
+    assert "interrupted" in err
+    with RunStore.open(db, readonly=True) as st:
+        assert st.sessions()[-1].reason == "interrupted"
+        assert seen <= st.count() < BUDGET

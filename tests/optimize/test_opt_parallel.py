@@ -45,7 +45,15 @@ def test_dask_local_cluster_equals_serial(tmp_path: Path, serial_run: Path) -> N
                         tmp_path / "dask.db", executor=ex)
         ex.close()
         assert ex.name == "dask"
+        # the --scheduler path: a scheduler address instead of a client
+        ex2 = DaskExecutor(cluster.scheduler_address)
+        try:
+            start_run(small_design(algorithm="de", budget=24, options={"popsize": 3}),
+                      tmp_path / "dask2.db", executor=ex2)
+        finally:
+            ex2.close()
     assert res.evaluations == 24
     assert _evals(tmp_path / "dask.db") == _evals(serial_run)
+    assert _evals(tmp_path / "dask2.db") == _evals(serial_run)
     with RunStore.open(tmp_path / "dask.db", readonly=True) as st:
         assert st.sessions()[0].runner == "dask"
