@@ -185,6 +185,9 @@ def _newton(st: _Statics, q: FloatArray, lam: FloatArray, load: tuple[float, flo
             res = max(float(np.max(np.abs(R))) * eq.mech.rim_radius,
                       float(np.max(np.abs(phi))) * 1e3)
             if res < tol:
+                kn = eq.mech.knee_sign * q[eq.knees]
+                if np.any(kn < 1e-3) or np.any(kn > math.pi - 1e-3):
+                    return False, q, lam, it  # passed a straight/folded chain: not this branch
                 return True, q, lam, it
             K = np.zeros((n + m, n + m))
             K[:n, :n] = KT
