@@ -125,3 +125,50 @@ def test_plane_stress_cantilever_timoshenko(tmp_path):
     expected = P * L**3 / (3 * E * I_) + P * L / (5 / 6 * G * t * H)
     assert v == pytest.approx(expected, rel=5e-3)
     assert v < expected  # the clamp restraint stiffens, never softens
+
+
+def _b32r_cantilever(tmp_path, nu: float, dh: float, poisson_free: bool) -> float:
+    """Straight B32R cantilever L = 100, H = 2 (+ dh on every second element), thin width
+    0.05, tip load: tip deflection / Timoshenko closed form (sections in series)."""
+    from inwheel.calculix.deck import BeamSection, Orientation
+
+    L, H, B, P, ne = 100.0, 2.0, 0.05, 1e-3, 40
+    n = 2 * ne + 1
+    x = np.linspace(0.0, L, n)
+    G = E / (2 * (1 + nu))
+    blocks, sections, orients = [], [], []
+    for e in range(ne):
+        blocks.append(ElementBlock("B32R", f"E{e}", np.array([[2 * e + 1, 2 * e + 2,
+                                                                2 * e + 3]]), e + 1))
+        sections.append(BeamSection(f"E{e}", B, H + (dh if e % 2 else 0.0),
+                                    material="M", orientation="OX" if poisson_free else ""))
+    if poisson_free:
+        orients.append(Orientation("OX", (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)))
+    model = CcxModel(
+        title="b32r", node_ids=np.arange(1, n + 1),
+        nodes=np.column_stack([x, np.zeros(n), np.zeros(n)]), blocks=tuple(blocks),
+        material=("ISO", E, nu) if poisson_free else ("M", E, nu),
+        beam_sections=tuple(sections), nsets=(node_set("TIP", [n]),),
+        fixes=(Fix(1, 1, 6),),
+        poisson_free=(("M", E, G),) if poisson_free else (),
+        orientations=tuple(orients),
+        steps=(Step(nlgeom=False, cloads=((n, 2, P),), print_nsets=("TIP",), frd=False),))
+    out = run_ccx(write_deck(model), workdir=tmp_path)
+    v = parse_dat(out.dat).series("displacements", "TIP")[-1].values[0, 1]
+    inv_i = 0.5 * (12 / (B * H**3) + 12 / (B * (H + dh) ** 3))
+    inv_a = 0.5 * (1 / (B * H) + 1 / (B * (H + dh)))
+    return float(v / (P * L**3 / (3 * E) * inv_i + P * L / (5 / 6 * G) * inv_a))
+
+
+def test_b32r_knots_restrain_poisson_contraction(tmp_path):
+    """The cause of the B32R model's 14 % excess stiffness, isolated: ccx joins elements of
+    different sections by a rigid knot, which stops the section's Poisson contraction through
+    the height, so the bending modulus is E/(1 − ν²). Equal sections: beam theory (within
+    0.5 %, the clamp restraint); sections differing by 1e-6 mm: deflection × (1 − ν²)
+    exactly; ν = 0: exact again. The Poisson-free material with the same E and G (what the
+    wheel's B32R model uses) removes it."""
+    assert _b32r_cantilever(tmp_path, NU, 0.0, False) == pytest.approx(1.0, rel=5e-3)
+    assert _b32r_cantilever(tmp_path, NU, 1e-6, False) == pytest.approx(1 - NU**2, rel=2e-3)
+    assert _b32r_cantilever(tmp_path, 0.0, 1e-3, False) == pytest.approx(1.0, rel=1e-3)
+    assert _b32r_cantilever(tmp_path, NU, 1e-3, True) == pytest.approx(1.0, rel=1e-3)
+    assert not list(tmp_path.iterdir())

@@ -62,16 +62,19 @@ def test_mesh_convergence_of_K(tmp_path):
     assert abs(ks_arr[0] / ks_arr[-1] - 1.0) < 5e-3
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="known: the CalculiX B32R model is ~14 % stiffer than "
-                   "both the built-in solver and the CalculiX plane-stress model on this "
-                   "spring (see docs/calculix.md); under investigation, tolerance kept at 1 %")
 def test_fixed_spring_b32r_vs_beam(tmp_path):
-    d = _one_spring("handtruck_fixed", 10.0)
+    """Same centerline, sections and clamp points, 60 elements in both: within 1 % in K
+    (measured −0.05 %). The B32R material is Poisson-free with the real E and G (see
+    ``beam_model``: ccx's rigid knots otherwise make it 1/(1 − ν²) stiff)."""
+    d = _one_spring("handtruck_fixed", 10.0, **{"mesh.elements": 60})
     beam = analyze(d, curve=False, torsion=False)
     res = analyze_calculix(d, "calculix-beam", CalculixOptions(workdir=tmp_path), curve=False)
     assert float(res.response.stiffness_N_per_mm[0]) == pytest.approx(
         float(beam.stiffness_N_per_mm[0]), rel=0.01)
+    # the expanded bricks follow the curved centerline, so the peak carries the same
+    # curved-beam inner-fibre concentration as plane stress (measured +5 %, plane +5 %)
+    assert res.von_mises_no_corners.value == pytest.approx(beam.max_stress_MPa, rel=0.08)
+    assert not list(tmp_path.iterdir())
 
 
 @pytest.mark.slow

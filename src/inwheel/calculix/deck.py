@@ -53,6 +53,17 @@ class BeamSection:
     width: float
     height: float
     material: str = ""
+    orientation: str = ""
+
+
+@dataclass(frozen=True)
+class Orientation:
+    """A local material system (``*ORIENTATION, SYSTEM=RECTANGULAR``): axis 1 along ``a``,
+    the 1-2 plane containing ``b``."""
+
+    name: str
+    a: tuple[float, float, float]
+    b: tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -112,8 +123,11 @@ class Step:
 @dataclass(frozen=True)
 class CcxModel:
     """Everything a deck holds. ``nodes`` (n, 3) coordinates of nodes ``node_ids`` (n,).
-    ``material``: (name, E MPa, ν). ``nsets``: (name, ids) node sets. ``fixes``: boundary
-    conditions of the model (all steps)."""
+    ``material``: (name, E MPa, ν). ``poisson_free``: (name, E, G) materials with the
+    moduli E and G in every direction and no Poisson coupling (``TYPE=ENGINEERING
+    CONSTANTS``, all ν = 0; see :func:`~inwheel.calculix.model.beam_model`), used with
+    ``orientations`` aligned with the elements. ``nsets``: (name, ids) node sets.
+    ``fixes``: boundary conditions of the model (all steps)."""
 
     title: str
     node_ids: IntArray
@@ -129,6 +143,8 @@ class CcxModel:
     steps: tuple[Step, ...] = field(default_factory=tuple)
     equations: tuple[tuple[int, int], ...] = ()
     extra_materials: tuple[tuple[str, float, float], ...] = ()
+    poisson_free: tuple[tuple[str, float, float], ...] = ()
+    orientations: tuple[Orientation, ...] = ()
 
 
 def _ids(ids: Iterable[int]) -> list[str]:
@@ -168,11 +184,19 @@ def write_deck(m: CcxModel) -> str:
     out += [f"*MATERIAL, NAME={name}", "*ELASTIC", f"{_num(E)}, {_num(nu)}"]
     for xname, xE, xnu in m.extra_materials:
         out += [f"*MATERIAL, NAME={xname}", "*ELASTIC", f"{_num(xE)}, {_num(xnu)}"]
+    for pname, pE, pG in m.poisson_free:
+        out += [f"*MATERIAL, NAME={pname}", "*ELASTIC, TYPE=ENGINEERING CONSTANTS",
+                f"{_num(pE)}, {_num(pE)}, {_num(pE)}, 0., 0., 0., {_num(pG)}, {_num(pG)}",
+                _num(pG)]
+    for o in m.orientations:
+        out.append(f"*ORIENTATION, NAME={o.name}, SYSTEM=RECTANGULAR")
+        out.append(", ".join(_num(v) for v in (*o.a, *o.b)))
     for s in m.solid_sections:
         out += [f"*SOLID SECTION, ELSET={s.elset}, MATERIAL={name}", _num(s.thickness)]
     for bs in m.beam_sections:
         out += [f"*BEAM SECTION, ELSET={bs.elset}, MATERIAL={bs.material or name}, "
-                "SECTION=RECT",
+                "SECTION=RECT" + (f", ORIENTATION={bs.orientation}" if bs.orientation
+                                  else ""),
                 f"{_num(bs.width)}, {_num(bs.height)}", "0., 0., 1."]
     for r in m.rigid_bodies:
         out.append(f"*RIGID BODY, NSET={r.nset}, REF NODE={r.ref}, ROT NODE={r.rot}")

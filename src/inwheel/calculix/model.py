@@ -23,7 +23,7 @@ Modelling choices (documented in ``docs/calculix.md``):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -35,6 +35,7 @@ from inwheel.calculix.deck import (
     CcxModel,
     ElementBlock,
     Fix,
+    Orientation,
     RigidBody,
     SolidSection,
     Step,
@@ -191,7 +192,19 @@ def beam_model(design: Design, geom: WheelGeometry, elements: int | None = None,
     single tied end acts as a hinge), so ends are joined by stiff beams instead (the thesis's
     "stiff beams" to the hub centre): modulus ``LINK_STIFFNESS`` × E, the largest section.
     Beams meeting at an angle share a rigid CalculiX knot; a pin is two nodes with equal
-    translations (``*EQUATION``, exact for any rotation). Reactions are read at the rim."""
+    translations (``*EQUATION``, exact for any rotation). Reactions are read at the rim.
+
+    Material (``mode="plane"``): E and G = E/(2(1 + ν)) with no Poisson coupling
+    (engineering constants, all ν = 0, material axis 1 along each element's chord). Reason,
+    measured (``docs/calculix.md``, ``tests/calculix/test_ccx_closed_forms.py``): ccx expands
+    B32R into C3D20R bricks and, wherever two elements with different sections share a node
+    (every node of a tapered spring), joins their expanded sections by a rigid *knot*. The
+    rigid section cannot contract through its height, so ε_yy = 0 there and the bending
+    modulus becomes E/(1 − ν²): 14 % stiff for ν = 0.35 — exactly 1/(1 − ν²) on a straight
+    cantilever whose section height alternates by 1e-6 mm, exact when all sections are equal
+    or ν = 0. Beam theory involves ν only through G, so the Poisson-free material with the
+    real E and G is the same beam theory as the built-in solver; ``mode="expanded"`` keeps
+    the isotropic material (and the knot restraint)."""
     sp = geom.spoke
     ne = design.mesh.elements if elements is None else elements
     bm = build_beam_model(sp, design.material, ne, design.mesh.shear)
@@ -262,22 +275,39 @@ def beam_model(design: Design, geom: WheelGeometry, elements: int | None = None,
     fixes += [Fix("INPLANE", 3, 3), Fix(hub, 3, 3), Fix(guide, 3, 3)]
     width = design.wheel.width
     b = _slice(geom, width, mode)
+    m = design.material
+    poisson_free = mode == "plane"
     blocks = []
     sections = []
+    orients: list[Orientation] = []
     all_conn = np.stack(sconn)  # (N, ne, 3)
-    for j in range(ne):
-        blocks.append(ElementBlock("B32R", f"EB{j + 1}", all_conn[:, j, :], 1 + j * n_sp))
-        sections.append(BeamSection(f"EB{j + 1}", b, float(bm.H[j])))
+    for k in range(n_sp):
+        for j in range(ne):
+            name = f"EB{k + 1}_{j + 1}"
+            blocks.append(ElementBlock("B32R", name, all_conn[k, j:j + 1, :],
+                                       1 + k * ne + j))
+            orient = ""
+            if poisson_free:  # material axis 1 along the element's chord
+                pa, pb = nodes[all_conn[k, j, 0] - 1], nodes[all_conn[k, j, 2] - 1]
+                t = (pb - pa) / float(np.linalg.norm(pb - pa))
+                orient = f"OR{k + 1}_{j + 1}"
+                orients.append(Orientation(orient, (float(t[0]), float(t[1]), 0.0),
+                                           (float(-t[1]), float(t[0]), 0.0)))
+            sections.append(BeamSection(name, b, float(bm.H[j]), orientation=orient))
     blocks.append(ElementBlock("B32R", "ELINK", np.array(links, dtype=np.int64),
                                1 + ne * n_sp))
     sections.append(BeamSection("ELINK", b, float(np.max(bm.H)), material="LINK"))
-    m = design.material
     ccx = CcxModel(
         title=f"inwheel {design.name} B32R beams", node_ids=np.arange(1, len(nodes) + 1),
         nodes=np.column_stack([nodes, np.zeros(len(nodes))]), blocks=tuple(blocks),
-        material=("SPRING", m.E, m.nu), beam_sections=tuple(sections), nsets=tuple(nsets),
-        fixes=tuple(fixes), equations=tuple(equations),
-        extra_materials=(("LINK", LINK_STIFFNESS * m.E, m.nu),))
+        material=("ISO", m.E, m.nu) if poisson_free else ("SPRING", m.E, m.nu),
+        beam_sections=tuple(
+            replace(sec, material="SPRING") if poisson_free and not sec.material else sec
+            for sec in sections),
+        nsets=tuple(nsets), fixes=tuple(fixes), equations=tuple(equations),
+        extra_materials=(("LINK", LINK_STIFFNESS * m.E, m.nu),),
+        poisson_free=(("SPRING", m.E, m.G),) if poisson_free else (),
+        orientations=tuple(orients))
     return WheelModel(kind="beam", ccx=ccx, hub=hub, hub_rot=guide, hub_side="RIMSIDE",
                       rim_side="RIMSIDE", scale=b / width, width_mode=mode, mesh=None,
                       beam_nodes=nodes[:n].reshape(n_sp, npp, 2),
