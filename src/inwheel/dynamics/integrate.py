@@ -246,7 +246,8 @@ def simulate(
         ta, tb = float(t_grid[k]), float(t_grid[k + 1])
         try:
             sol = solve_ivp(sys_, (ta, tb), y, method=method, rtol=rtol, atol=atol,
-                            max_step=max_step, first_step=first_step)
+                            max_step=max_step,
+                            first_step=None if first_step is None else min(first_step, tb - ta))
         except np.linalg.LinAlgError:
             raise ConvergenceError(
                 f"the mechanism reached a singular configuration (a chain straight or folded) "

@@ -44,7 +44,8 @@ class SteadyState:
     its peak-to-peak fluctuation; ``mean_psi`` rad: the hub's mean rotation relative to the
     rim; ``multipliers`` (6,): Floquet multipliers; ``stable``: all |μ| < 1; ``t`` (nt,),
     ``x``, ``y`` (nt,): one period of the orbit; ``iterations``: Newton iterations;
-    ``residual`` m: |s(T) − s(0)| at the end.
+    ``residual`` m: |s(T) − s(0)| at the end; ``state0`` (6,): the orbit's start state
+    (X, Y, Ψ, Ẋ, Ẏ, Ψ̇) at Ω = 0.
     """
 
     speed_rpm: float
@@ -61,6 +62,7 @@ class SteadyState:
     y: FloatArray
     iterations: int
     residual: float
+    state0: FloatArray
 
     @property
     def displacement(self) -> float:
@@ -90,7 +92,7 @@ def _period_map(mech: Mechanism, s: FloatArray, w: float, load: HubLoad, T: floa
 
 def periodic_response(mech: Mechanism, speed_rpm: float, load_N: float = 0.0, *,
                       guess: FloatArray | None = None, tol: float = 1e-9,
-                      max_iter: int = 12, rtol: float = 1e-9,
+                      max_iter: int = 12, rtol: float = 1e-8,
                       samples: int = 60) -> SteadyState:
     """The periodic steady state at ``speed_rpm`` under a downward hub load ``load_N`` (N),
     by Newton shooting over 1/N revolution (module docstring)."""
@@ -115,11 +117,10 @@ def periodic_response(mech: Mechanism, speed_rpm: float, load_N: float = 0.0, *,
         r = f0 - s
         res = float(np.max(np.abs(r * scale)))
         Jm = np.empty((6, 6))
-        for j in range(6):
+        for j in range(6):  # forward differences: the map is nearly linear at this scale
             ds = np.zeros(6)
             ds[j] = h[j]
-            Jm[:, j] = (_period_map(mech, s + ds, w, load, T, rtol)
-                        - _period_map(mech, s - ds, w, load, T, rtol)) / (2 * h[j])
+            Jm[:, j] = (_period_map(mech, s + ds, w, load, T, rtol) - f0) / h[j]
         log.debug("shooting %.0f RPM %.0f N it %d residual %.3g m", speed_rpm, load_N, it, res)
         if res < tol:
             break
@@ -148,7 +149,7 @@ def periodic_response(mech: Mechanism, speed_rpm: float, load_N: float = 0.0, *,
     mpsi = float(np.trapezoid(sim.q[:, IPSI], sim.t) / T)
     stable = bool(np.max(np.abs(mult)) < 1.0)
     return SteadyState(speed_rpm, load_N, mx, my, float(np.ptp(x)), float(np.ptp(y)), mpsi,
-                       mult, stable, sim.t, x, y, it, res)
+                       mult, stable, sim.t, x, y, it, res, s.copy())
 
 
 # --- judging a plain time simulation -----------------------------------------------------
@@ -235,7 +236,7 @@ def load_sweep(mech: Mechanism, loads_N: list[float], speed_rpm: float = 600.0) 
     guess = None
     for F in loads_N:
         ss = periodic_response(mech, speed_rpm, F, guess=guess)
-        guess = np.array([*_state_guess(ss, mech)])
+        guess = ss.state0
         rows.append(ss)
     statics = [static_equilibrium(mech, (0.0, -F)) for F in loads_N]
     ok = [r for r in rows if r.stable]
@@ -243,17 +244,6 @@ def load_sweep(mech: Mechanism, loads_N: list[float], speed_rpm: float = 600.0) 
     sy, ry = _fit(L, np.array([r.mean_y for r in ok]))
     sm, rm = _fit(L, np.array([r.displacement for r in ok]))
     return LoadSweep(speed_rpm, rows, statics, sy, ry, sm, rm)
-
-
-def _state_guess(ss: SteadyState, mech: Mechanism) -> FloatArray:
-    w = rpm_to_rad_s(ss.speed_rpm)
-    T = 2.0 * math.pi / (mech.chains * w)
-    dt = ss.t[1] - ss.t[0]
-    # the orbit's start state, from the stored samples (rates by the end-point difference)
-    xd = (ss.x[1] - ss.x[-2]) / (2 * dt)
-    yd = (ss.y[1] - ss.y[-2]) / (2 * dt)
-    _ = T
-    return np.array([ss.x[0], ss.y[0], ss.mean_psi, xd, yd, 0.0])
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,49 @@
+"""The ``inwheel mechanism`` commands: JSON contents, bad input, animation output."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from inwheel.cli import main
+from inwheel.dynamics.mechanism import load_mechanism
+from inwheel.dynamics.statics import hand_stiffness
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "wheelchair_rps.toml"
+
+
+def test_static_json_has_the_stiffness_matrix(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """``static --json``: stiffness_N_per_m (rows/cols X, Y) equals the virtual-work value
+    within 1e-4 at the unloaded, gravity-free state."""
+    out = tmp_path / "s.json"
+    assert main(["mechanism", "static", str(EXAMPLE), "--no-gravity", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    K = data["stiffness_N_per_m"]
+    k = hand_stiffness(load_mechanism(EXAMPLE)).stiffness[0, 0]
+    assert K[0][0] == pytest.approx(k, rel=1e-4) and K[1][1] == pytest.approx(k, rel=1e-4)
+    assert abs(K[0][1]) < 1e-4 * k
+    assert "small-load hub stiffness" in capsys.readouterr().out
+
+
+def test_bad_file_is_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "m.toml"
+    bad.write_text("[mechanism]\nlink1_length_m = 0.05\nlink2_length_m = 0.05\n")
+    assert main(["mechanism", "static", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "cannot close" in err and "mechanism.link1_length_m" in err
+
+
+def test_simulate_writes_plot_gif_and_json(tmp_path: Path,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    png, gif, js = tmp_path / "s.png", tmp_path / "s.gif", tmp_path / "s.json"
+    rc = main(["mechanism", "simulate", str(EXAMPLE), "--undamped", "--t-end", "0.1",
+               "--plot", str(png), "--gif", str(gif), "--json", str(js)])
+    assert rc == 0
+    assert png.stat().st_size > 0 and gif.read_bytes()[:3] == b"GIF"
+    data = json.loads(js.read_text())
+    assert max(data["residual_position_m"]) < 1e-10
+    assert len(data["t_s"]) == len(data["x_m"])
+    assert "constraint residual" in capsys.readouterr().out
