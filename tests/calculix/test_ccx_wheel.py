@@ -97,3 +97,15 @@ def test_one_piece_is_stiffer_than_springs_between_rigid_bodies(tmp_path):
                             curve=False)
     assert k_op.response.stiffness_N_per_mm[0] > k_sp.response.stiffness_N_per_mm[0]
     assert k_op.von_mises_all.value >= k_op.von_mises_no_corners.value
+
+
+@pytest.mark.slow
+def test_full_fixed_wheel_b32r_vs_beam(tmp_path):
+    """Seven springs, nominal load, 60 elements in both (measured −0.07 %, about 60 s)."""
+    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(
+        **{"load.angles": 1, "mesh.elements": 60})
+    beam = analyze(d, curve=False, torsion=False)
+    res = analyze_calculix(d, "calculix-beam", CalculixOptions(workdir=tmp_path), curve=False)
+    assert float(res.response.stiffness_N_per_mm[0]) == pytest.approx(
+        float(beam.stiffness_N_per_mm[0]), rel=0.01)
+    assert not list(tmp_path.iterdir())

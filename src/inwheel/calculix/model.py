@@ -244,8 +244,15 @@ def beam_model(design: Design, geom: WheelGeometry, elements: int | None = None,
         R = rotation(float(betas[k]))
         first, last = k * npp + 1, (k + 1) * npp
         if sp.rim_joint == "fixed":
-            fixes.append(Fix(first, 1, 6))
-            rim_side.append(first)
+            # clamp without rotational boundary conditions (ccx turns those into mean-rotation
+            # MPCs that fail, "zero coefficient", on springs not aligned with the axes): a stiff
+            # arm along the end tangent, both its ends held in translation
+            t0 = np.array(xy[first - 1]) - np.array(xy[first])
+            anchor = new_node(np.array(xy[first - 1]) + t0 / float(np.linalg.norm(t0))
+                              * float(bm.H[0]))
+            link(first, anchor)
+            fixes += [Fix(first, 1, 3), Fix(anchor, 1, 3)]
+            rim_side += [first, anchor]
         else:
             pin = new_node(R @ sp.rim_pin)
             link(pin, first)
