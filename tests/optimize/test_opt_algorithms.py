@@ -7,8 +7,8 @@ import threading
 
 import numpy as np
 import pytest
+from opt_helpers import rastrigin, rosenbrock
 
-from conftest import rastrigin, rosenbrock
 from inwheel.errors import InputError
 from inwheel.optimize.algorithm import make_algorithm, minimize
 

@@ -6,8 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
+from opt_helpers import small_raw, write_design
 
-from conftest import small_raw, write_design
 from inwheel.cli import main
 
 

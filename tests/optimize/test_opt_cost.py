@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from opt_helpers import small_design
 
-from conftest import small_design
 from inwheel.optimize.cost import (
     evaluate,
     meets_targets,

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from opt_helpers import FnExecutor, rastrigin, small_design
 
-from conftest import FnExecutor, rastrigin, small_design
 from inwheel.design import dumps_design
 from inwheel.errors import InputError
 from inwheel.optimize.history import RunStore, check_store

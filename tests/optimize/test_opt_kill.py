@@ -12,8 +12,8 @@ import time
 from pathlib import Path
 
 import pytest
+from opt_helpers import small_raw, write_design
 
-from conftest import small_raw, write_design
 from inwheel.design import load_design
 from inwheel.optimize.history import RunStore
 from inwheel.optimize.runners import resume_run, start_run

@@ -6,8 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from opt_helpers import small_design
 
-from conftest import small_design
 from inwheel.optimize.history import RunStore
 from inwheel.optimize.runners import DaskExecutor, PoolExecutor, start_run
 

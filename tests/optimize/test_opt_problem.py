@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from opt_helpers import EXAMPLES, small_design, small_raw
 
-from conftest import EXAMPLES, small_design, small_raw
 from inwheel.design import design_from_dict, load_design
 from inwheel.errors import InputError
 from inwheel.optimize.problem import problem_from_design, with_budget

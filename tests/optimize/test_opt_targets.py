@@ -7,8 +7,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from opt_helpers import EXAMPLES
 
-from conftest import EXAMPLES
 from inwheel.analysis import analyze
 from inwheel.design import load_design
 from inwheel.optimize.problem import problem_from_design, with_budget

@@ -1,5 +1,6 @@
-"""Shared fixtures of the optimizer tests: small, fast problems built from the bundled
-examples (coarse beam mesh, one load angle) and a cheap synthetic executor."""
+"""Helpers of the optimizer tests (a uniquely named module, not a conftest, so that the
+imports never collide with other test folders' conftest modules): small, fast problems built
+from the bundled examples (coarse beam mesh, one load angle) and a cheap synthetic executor."""
 
 from __future__ import annotations
 
@@ -9,7 +10,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pytest
 import tomli_w
 
 from inwheel.design import Design, design_from_dict
@@ -75,8 +75,3 @@ def rastrigin(u: np.ndarray) -> float:
     """Rastrigin on [-5.12, 5.12]^n, minimum 0 at x = 0."""
     x = 10.24 * np.asarray(u) - 5.12
     return float(10.0 * x.size + np.sum(x**2 - 10.0 * np.cos(2.0 * np.pi * x)))
-
-
-@pytest.fixture()
-def small() -> Design:
-    return small_design()
