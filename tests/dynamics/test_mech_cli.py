@@ -47,3 +47,15 @@ def test_simulate_writes_plot_gif_and_json(tmp_path: Path,
     assert max(data["residual_position_m"]) < 1e-10
     assert len(data["t_s"]) == len(data["x_m"])
     assert "constraint residual" in capsys.readouterr().out
+
+
+def test_json_writes_nan_as_null(tmp_path: Path) -> None:
+    """Unstable rows carry NaN ratios; JSON has no NaN, so they become null."""
+    import numpy as np
+
+    from inwheel.commands.mechanism import _write_json
+
+    out = tmp_path / "n.json"
+    _write_json(str(out), {"r": np.array([1.0, np.nan]), "c": np.array([1 + 2j])})
+    data = json.loads(out.read_text())
+    assert data["r"] == [1.0, None] and data["c"] == {"real": [1.0], "imag": [2.0]}

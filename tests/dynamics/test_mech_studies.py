@@ -82,9 +82,11 @@ def test_speed_sweep_stiffening(mech: Mechanism) -> None:
 
 
 @pytest.mark.slow
-def test_heavier_arms(mech: Mechanism) -> None:
-    """Thesis: heavier arms → more displacement and more fluctuation."""
-    ms = mass_sweep(mech, [0.5, 1.0], 600.0, 200.0)
-    a, b = ms.rows
-    assert b.displacement > a.displacement
-    assert max(b.p2p_x, b.p2p_y) > max(a.p2p_x, a.p2p_y)
+def test_heavier_arms_fluctuate_more(mech: Mechanism) -> None:
+    """Thesis: heavier arms → more fluctuation (reproduced) and more displacement (NOT
+    reproduced with our model: the mean displacement at 600 RPM is set by the knee dampers'
+    cross-coupling c·ω, nearly independent of arm mass; see docs/dynamics.md)."""
+    ms = mass_sweep(mech, [0.5, 1.0, 2.0], 600.0, 200.0)
+    fl = [max(r.p2p_x, r.p2p_y) for r in ms.rows]
+    assert fl[0] < fl[1] < fl[2]
+    assert all(r.stable for r in ms.rows)

@@ -137,8 +137,8 @@ def _jsonable(obj: Any) -> Any:
                 if f.name not in ("function",)}
     if isinstance(obj, np.ndarray):
         if np.iscomplexobj(obj):
-            return {"real": obj.real.tolist(), "imag": obj.imag.tolist()}
-        return np.where(np.isfinite(obj), obj, np.nan).tolist()
+            return {"real": _jsonable(obj.real.tolist()), "imag": _jsonable(obj.imag.tolist())}
+        return _jsonable(obj.tolist())
     if isinstance(obj, list | tuple):
         return [_jsonable(v) for v in obj]
     if isinstance(obj, dict):
