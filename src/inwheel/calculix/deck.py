@@ -37,10 +37,12 @@ class ElementBlock:
 
 @dataclass(frozen=True)
 class SolidSection:
-    """Plane-stress section: thickness (mm) of the elements in ``elset``."""
+    """Plane-stress section: thickness (mm) of the elements in ``elset``; ``material``
+    (default: the model's main material)."""
 
     elset: str
     thickness: float
+    material: str = ""
 
 
 @dataclass(frozen=True)
@@ -192,7 +194,8 @@ def write_deck(m: CcxModel) -> str:
         out.append(f"*ORIENTATION, NAME={o.name}, SYSTEM=RECTANGULAR")
         out.append(", ".join(_num(v) for v in (*o.a, *o.b)))
     for s in m.solid_sections:
-        out += [f"*SOLID SECTION, ELSET={s.elset}, MATERIAL={name}", _num(s.thickness)]
+        out += [f"*SOLID SECTION, ELSET={s.elset}, MATERIAL={s.material or name}",
+                _num(s.thickness)]
     for bs in m.beam_sections:
         out += [f"*BEAM SECTION, ELSET={bs.elset}, MATERIAL={bs.material or name}, "
                 "SECTION=RECT" + (f", ORIENTATION={bs.orientation}" if bs.orientation

@@ -96,7 +96,10 @@ class PlaneMesh:
     the spring a node belongs to (−1: hub or rim ring). ``groups``: named node sets (0-based
     indices), e.g. ``rim_end/3``, ``hub_pin/0``, ``bore``, ``rim_outer``. ``corners`` (c, 2):
     the singular corners (where a free edge meets a clamped edge or a body), with
-    ``corner_radius`` (c,) the exclusion radius used for the peak without corners (mm)."""
+    ``corner_radius`` (c,) the exclusion radius used for the peak without corners (mm).
+    ``arm_quads`` (m,) / ``arm_nodes`` (n,): True for the quads of a revolute joint's pin arm
+    (the part of the spring within RJ of the pin, rigid in the beam model) and the nodes that
+    belong to arm quads only (no spring stress is read there)."""
 
     nodes: FloatArray
     quads: IntArray
@@ -106,6 +109,8 @@ class PlaneMesh:
     corners: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     corner_radius: FloatArray = field(default_factory=lambda: np.zeros(0))
     kind: str = "springs"
+    arm_quads: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    arm_nodes: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     @property
     def n_nodes(self) -> int:
@@ -145,6 +150,14 @@ def strip_stations(spoke: Spoke, s0: float, s1: float, opts: MeshOptions,
         aspects = [1.0, 0.5 * (1.0 + opts.aspect), 1.0]
     else:
         aspects = [1.0, 0.5 * (1.0 + opts.aspect), opts.aspect, 0.5 * (1.0 + opts.aspect), 1.0]
+    # revolute ends: an element boundary where the rigid pin arm ends (s_rim / s_hub, the
+    # built-in beam solver's first/last node), so every element is either arm or spring
+    if spoke.rim_joint == "revolute" and cuts[0] < spoke.s_rim < cuts[1]:
+        cuts.insert(1, spoke.s_rim)
+        aspects.insert(0, 1.0)
+    if spoke.hub_joint == "revolute" and cuts[-2] < spoke.s_hub < cuts[-1]:
+        cuts.insert(len(cuts) - 1, spoke.s_hub)
+        aspects.append(1.0)
     segs = []
     for a, b, asp in zip(cuts[:-1], cuts[1:], aspects, strict=True):
         if b - a <= 1e-9:
@@ -277,7 +290,7 @@ def mesh_springs(geom: WheelGeometry, opts: MeshOptions, pin_radius: float,
     """The structured strip of every spring (``n_springs`` of them, default all), patterned.
 
     Groups per spring k: ``rim_end/k``, ``hub_end/k`` (end-section nodes, fixed joints) or
-    ``rim_pin/k``, ``hub_pin/k`` (nodes within RJ of the pin, revolute joints)."""
+    ``rim_pin/k``, ``hub_pin/k`` (the one node at the pin, revolute joints)."""
     sp = geom.spoke
     s0, s1 = strip_range(sp)
     base, quads, trias = _strip_gmsh(sp, s0, s1, opts, pin_radius)
@@ -302,11 +315,18 @@ def mesh_springs(geom: WheelGeometry, opts: MeshOptions, pin_radius: float,
             corners += [c + 0.5 * h * nrm, c - 0.5 * h * nrm]
             radii += [h, h]
         else:
-            ids = np.nonzero(np.linalg.norm(base - pin, axis=1) <= pin_radius + tol)[0]
-            if len(ids) < 3:
-                raise MeshError(f"only {len(ids)} nodes lie within the pin radius "
-                                f"{pin_radius} mm of the {end} pin; refine the mesh")
-            local[f"{end}_pin"] = ids.astype(np.int64)
+            # the pin is the keypoint, the middle of the end section: a mesh node (an odd
+            # number of nodes across the quadratic strip)
+            dist = np.linalg.norm(base - pin, axis=1)
+            i = int(np.argmin(dist))
+            if dist[i] > 10 * tol:
+                raise MeshError(f"no mesh node at the {end} pin (nearest {dist[i]:.3g} mm)")
+            local[f"{end}_pin"] = np.array([i], dtype=np.int64)
+    arm = _arm_quads(base, quads, sp)
+    in_spring = np.zeros(base.shape[0], dtype=bool)
+    in_spring[quads[~arm].ravel()] = True
+    in_spring[trias.ravel()] = True
+    arm_node = ~in_spring
     n_sp = geom.n_spokes if n_springs is None else n_springs
     nb = base.shape[0]
     nodes, qs, ts, owner = [], [], [], []
@@ -327,7 +347,26 @@ def mesh_springs(geom: WheelGeometry, opts: MeshOptions, pin_radius: float,
     return PlaneMesh(nodes=np.vstack(nodes), quads=np.vstack(qs),
                      trias=np.vstack(ts) if ts else trias, node_spring=np.concatenate(owner),
                      groups=groups, corners=np.array(cpts).reshape(-1, 2),
-                     corner_radius=np.array(crad), kind="springs")
+                     corner_radius=np.array(crad), kind="springs",
+                     arm_quads=np.tile(arm, n_sp), arm_nodes=np.tile(arm_node, n_sp))
+
+
+def _arm_quads(nodes: FloatArray, quads: IntArray, spoke: Spoke) -> NDArray[np.bool_]:
+    """Quads of the pin arms: centroid arc length before ``s_rim`` (revolute rim) or after
+    ``s_hub`` (revolute hub) — the element boundary sits there (:func:`strip_stations`)."""
+    from scipy.spatial import cKDTree
+
+    arm = np.zeros(quads.shape[0], dtype=bool)
+    if spoke.rim_joint == "fixed" and spoke.hub_joint == "fixed":
+        return arm
+    s = np.linspace(0.0, spoke.length, 20001)
+    _, j = cKDTree(spoke.spline.point_at(s)).query(nodes[quads[:, :4]].mean(axis=1))
+    sc = s[j]
+    if spoke.rim_joint == "revolute":
+        arm |= sc < spoke.s_rim
+    if spoke.hub_joint == "revolute":
+        arm |= sc > spoke.s_hub
+    return arm
 
 
 # ------------------------------------------------------------------------------------------

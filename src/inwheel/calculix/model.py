@@ -8,9 +8,12 @@ Modelling choices (documented in ``docs/calculix.md``):
   large rotations). Hub rotation ``locked`` holds the rotation node's DOF 3, ``free`` leaves it.
 - Fixed joints (springs model): the end section of the flexible part (``s_rim``/``s_hub``,
   the same clamp points as the built-in beam solver) is held (rim) or tied to the hub.
-- Revolute joints: the nodes within RJ of the pin tied rigidly to a pin node with its own
-  rotation node (free about z); the rim pin node is held, the hub pin nodes belong to the hub's
-  rigid body (they move with it, and each spring turns freely about its pin).
+- Revolute joints: the part of the spring within RJ of the pin (the built-in solver's rigid
+  arm, up to ``s_rim``/``s_hub``) is meshed with a stiff material (``LINK_STIFFNESS`` × E),
+  and the pin is the one mesh node at the keypoint: held in translation (rim) or a member of
+  the hub's rigid body (hub). A 2D node has no rotation, so the arm turns freely about it.
+  (Chaining a pin rigid body with a free rotation node into the hub's rigid body, or even
+  one such body alone at the rim, stalled ccx's Newton iterations at a few % of the load.)
 - One-piece: the rim ring's outer edge held, the hub bore tied to the hub node.
 - Width: ``plane`` writes a thin slice (thickness 2 % of the smallest section height) and
   scales the loads by slice/B: exact plane stress (σ_zz = 0, what beam theory with E and the
@@ -120,37 +123,23 @@ def plane_model(design: Design, geom: WheelGeometry, opts: MeshOptions,
         nsets.append(node_set("RIMFIX", rim))
         fixes.append(Fix("RIMFIX", 1, 2))
     else:
-        n_sp = geom.n_spokes
-        betas = geom.spoke_angles()
-        for k in range(n_sp):
-            R = rotation(float(betas[k]))
+        for k in range(geom.n_spokes):
             if sp.rim_joint == "fixed":
                 g = mesh.groups[f"rim_end/{k}"] + 1
                 rim_side += g.tolist()
-            else:
+            else:  # the pin: the arm's node at the keypoint, held in translation only
                 g = mesh.groups[f"rim_pin/{k}"] + 1
-                p = R @ sp.rim_pin
-                pin, prot = new_node(*p), new_node(*p)
-                nsets.append(node_set(f"PINR{k}", g))
-                rigid.append(RigidBody(f"PINR{k}", pin, prot))
-                fixes += [Fix(pin, 1, 2), Fix(prot, 1, 2)]
                 rim_side += g.tolist()
             if sp.hub_joint == "fixed":
                 g = mesh.groups[f"hub_end/{k}"] + 1
                 hub_members += g.tolist()
                 hub_side += g.tolist()
-            else:
+            else:  # the pin node rides on the hub; the arm turns freely about it
                 g = mesh.groups[f"hub_pin/{k}"] + 1
-                p = R @ sp.hub_pin
-                pin, prot = new_node(*p), new_node(*p)
-                nsets.append(node_set(f"PINH{k}", g))
-                rigid.append(RigidBody(f"PINH{k}", pin, prot))
-                fixes.append(Fix(prot, 1, 2))
-                hub_members.append(pin)
+                hub_members += g.tolist()
                 hub_side += g.tolist()
-        if sp.rim_joint == "fixed":
-            nsets.append(node_set("RIMFIX", rim_side))
-            fixes.append(Fix("RIMFIX", 1, 2))
+        nsets.append(node_set("RIMFIX", rim_side))
+        fixes.append(Fix("RIMFIX", 1, 2))
     nsets += [node_set("HUBTIE", hub_members), node_set("HUBSIDE", hub_side),
               node_set("RIMSIDE", rim_side), node_set("HUBREF", [hub]),
               node_set("HUBNODES", [hub, hub_rot])]
@@ -159,10 +148,15 @@ def plane_model(design: Design, geom: WheelGeometry, opts: MeshOptions,
     width = design.wheel.width
     t = _slice(geom, width, mode)
     blocks = []
-    if mesh.quads.shape[0]:
-        blocks.append(ElementBlock("CPS8R", "EQUAD", mesh.quads + 1, 1))
+    arm = (mesh.arm_quads if mesh.arm_quads.shape[0] == mesh.quads.shape[0]
+           else np.zeros(mesh.quads.shape[0], dtype=bool))
+    next_id = 1
+    for name, conn in (("EQUAD", mesh.quads[~arm]), ("EARM", mesh.quads[arm])):
+        if conn.shape[0]:
+            blocks.append(ElementBlock("CPS8R", name, conn + 1, next_id))
+            next_id += conn.shape[0]
     if mesh.trias.shape[0]:
-        blocks.append(ElementBlock("CPS6", "ETRIA", mesh.trias + 1, mesh.quads.shape[0] + 1))
+        blocks.append(ElementBlock("CPS6", "ETRIA", mesh.trias + 1, next_id))
     coords = np.vstack([mesh.nodes, np.array(extra)])
     all_ids = np.concatenate([ids, np.arange(n + 1, n + len(extra) + 1, dtype=np.int64)])
     m = design.material
@@ -170,7 +164,9 @@ def plane_model(design: Design, geom: WheelGeometry, opts: MeshOptions,
         title=f"inwheel {design.name} {'one-piece' if one_piece else 'springs'} plane stress",
         node_ids=all_ids, nodes=np.column_stack([coords, np.zeros(len(coords))]),
         blocks=tuple(blocks), material=("SPRING", m.E, m.nu),
-        solid_sections=tuple(SolidSection(b.elset, t) for b in blocks),
+        solid_sections=tuple(SolidSection(b.elset, t, "LINK" if b.elset == "EARM" else "")
+                             for b in blocks),
+        extra_materials=(("LINK", LINK_STIFFNESS * m.E, m.nu),) if np.any(arm) else (),
         nsets=tuple(nsets), rigid_bodies=tuple(rigid), fixes=tuple(fixes))
     n_sp = geom.n_spokes
     per = (mesh.n_elements if one_piece else mesh.n_elements // n_sp)
