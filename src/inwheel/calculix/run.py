@@ -1,6 +1,13 @@
 """Running ccx: a temporary folder per run, a timeout, the status (``.sta``) and convergence
 (``.cvg``) files read back, and every failure turned into a clear error. The folder is always
 removed, also on errors, timeouts and interrupts (pass ``keep=`` a folder to keep the files).
+
+Termination: Python's default SIGTERM action ends the process at once, without ``finally``
+blocks, which would leave the folder (and ccx, in its own session, running on). While a run
+is going and the program has no SIGTERM handler of its own, :func:`sigterm_raises` installs
+one (main thread only) that raises :class:`Terminated` (a ``SystemExit`` with status 143):
+the ``finally`` paths kill ccx and remove the folder, and callers running ccx in worker
+threads pass a ``cancel`` event that those threads poll (see ``analyze_calculix``).
 """
 
 from __future__ import annotations
@@ -12,9 +19,13 @@ import shutil
 import signal
 import subprocess
 import tempfile
+import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from types import FrameType
 
 from inwheel.errors import ConvergenceError, InwheelError, MissingDependencyError
 
@@ -25,8 +36,36 @@ JOB = "wheel"
 TEMP_PREFIX = "inwheel-ccx-"
 
 
+POLL_S = 0.25  # how often a running ccx is checked for cancellation
+
+
 class CalculixError(InwheelError):
     """ccx failed (input error, killed, timed out); the message quotes ccx's own words."""
+
+
+class Terminated(SystemExit):
+    """SIGTERM arrived during a CalculiX run; exit status 128 + 15."""
+
+
+@contextmanager
+def sigterm_raises() -> Iterator[None]:
+    """Within the block, SIGTERM raises :class:`Terminated` instead of ending the process
+    at once — only in the main thread and only if SIGTERM has its default action (a handler
+    the program installed itself is left alone). The previous action is restored."""
+    install = (threading.current_thread() is threading.main_thread()
+               and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL)
+    if not install:
+        yield
+        return
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        raise Terminated(128 + signum)
+
+    signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 @dataclass(frozen=True)
@@ -103,12 +142,21 @@ def _errors(stdout: str) -> list[str]:
 
 def run_ccx(deck: str, *, executable: str | None = None, timeout: float = 600.0,
             threads: int = 1, keep: Path | None = None, workdir: Path | None = None,
-            load_scale: float = 1.0, load_unit: str = "") -> RunOutput:
+            load_scale: float = 1.0, load_unit: str = "",
+            cancel: threading.Event | None = None) -> RunOutput:
     """Run ``deck`` with ccx in a new temporary folder (under ``workdir`` if given) and return
     its output. Raises :class:`MissingDependencyError` (no ccx), :class:`CalculixError`
-    (input error, killed, timeout), :class:`ConvergenceError` (too many cut-backs; carries the
-    last converged load factor, worded with ``load_scale``/``load_unit``)."""
+    (input error, killed, timeout, ``cancel`` set), :class:`ConvergenceError` (too many
+    cut-backs; carries the last converged load factor, worded with
+    ``load_scale``/``load_unit``). SIGTERM during the run: see :func:`sigterm_raises`."""
     exe = find_ccx(executable)
+    with sigterm_raises():
+        return _run(deck, exe, timeout, threads, keep, workdir, load_scale, load_unit, cancel)
+
+
+def _run(deck: str, exe: str, timeout: float, threads: int, keep: Path | None,
+         workdir: Path | None, load_scale: float, load_unit: str,
+         cancel: threading.Event | None) -> RunOutput:
     folder = Path(tempfile.mkdtemp(prefix=TEMP_PREFIX, dir=workdir))
     t0 = time.perf_counter()
     try:
@@ -119,7 +167,7 @@ def run_ccx(deck: str, *, executable: str | None = None, timeout: float = 600.0,
                                 stderr=subprocess.STDOUT, text=True, env=env,
                                 start_new_session=True)
         try:
-            stdout, _ = proc.communicate(timeout=timeout)
+            stdout = _wait(proc, t0 + timeout, cancel)
         except subprocess.TimeoutExpired:
             _kill(proc)
             inc = parse_sta(_read(folder / f"{JOB}.sta"))
@@ -146,6 +194,22 @@ def run_ccx(deck: str, *, executable: str | None = None, timeout: float = 600.0,
         return out
     finally:
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def _wait(proc: subprocess.Popen[str], deadline: float,
+          cancel: threading.Event | None) -> str:
+    """ccx's output once it ends; ``TimeoutExpired`` after ``deadline``, CalculixError when
+    ``cancel`` is set (checked every ``POLL_S``)."""
+    while True:
+        left = deadline - time.perf_counter()
+        if left <= 0:
+            raise subprocess.TimeoutExpired(proc.args, 0.0)
+        try:
+            stdout, _ = proc.communicate(timeout=min(POLL_S, left))
+            return stdout
+        except subprocess.TimeoutExpired:
+            if cancel is not None and cancel.is_set():
+                raise CalculixError("the ccx run was cancelled") from None
 
 
 def _read(path: Path) -> str:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import math
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
@@ -29,7 +30,7 @@ from inwheel.calculix.deck import write_deck
 from inwheel.calculix.mesh import MeshOptions
 from inwheel.calculix.model import WheelModel, WidthMode, beam_model, load_steps, plane_model
 from inwheel.calculix.results import parse_dat, parse_frd, principal, von_mises
-from inwheel.calculix.run import RunOutput, run_ccx
+from inwheel.calculix.run import RunOutput, run_ccx, sigterm_raises
 from inwheel.design import Design
 from inwheel.errors import InputError
 from inwheel.geometry import WheelGeometry, build_wheel, rotation
@@ -176,19 +177,32 @@ def analyze_calculix(design: Design, solver: str = "calculix",
             raise InputError("the maximum load must be at least the nominal load and of the "
                              "same sign", "load.max_load")
 
+    cancel = threading.Event()
+
     def one(i: int) -> _Case:
         values = [d.load.value] + ([limit] if (curve and i == 0 and limit != d.load.value)
                                    else [])
-        return _run_case(d, model, geom, opts, d.load.direction + float(offsets[i]), values)
+        return _run_case(d, model, geom, opts, d.load.direction + float(offsets[i]), values,
+                         cancel)
 
-    with ThreadPoolExecutor(max_workers=max(1, opts.jobs)) as pool:
-        cases = list(pool.map(one, range(len(offsets))))
+    # the runs go in worker threads; an interrupt or SIGTERM in this thread cancels them
+    # (they kill their ccx and remove their folders) before it propagates
+    with sigterm_raises():
+        pool = ThreadPoolExecutor(max_workers=max(1, opts.jobs))
+        try:
+            cases = list(pool.map(one, range(len(offsets))))
+        except BaseException:
+            cancel.set()
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
     return _response(d, solver, model, geom, opts, offsets, cases, limit,
                      time.perf_counter() - t0)
 
 
 def _run_case(d: Design, model: WheelModel, geom: WheelGeometry, opts: CalculixOptions,
-              direction: float, values: list[float]) -> _Case:
+              direction: float, values: list[float],
+              cancel: threading.Event | None = None) -> _Case:
     tr, steps = load_steps(d, model, direction, values, initial=opts.initial,
                            maximum=opts.maximum, minimum=opts.minimum,
                            max_increments=opts.max_increments)
@@ -196,7 +210,7 @@ def _run_case(d: Design, model: WheelModel, geom: WheelGeometry, opts: CalculixO
     unit = "N" if d.load.type == "force" else "mm"
     out = run_ccx(write_deck(ccx), executable=opts.executable, timeout=opts.timeout,
                   threads=opts.threads, keep=opts.keep, workdir=opts.workdir,
-                  load_scale=d.load.value, load_unit=unit)
+                  load_scale=d.load.value, load_unit=unit, cancel=cancel)
     return _parse_case(d, model, out, direction, values)
 
 
@@ -264,9 +278,11 @@ def _field(model: WheelModel, frd: object, step: int
     pos = {int(i): k for k, i in enumerate(frd.node_ids)}
     if model.kind == "beam":
         ids = st.ids
-    else:
+    else:  # the mesh nodes, without those of the stiff pin arms only (not spring material)
         assert model.mesh is not None
         ids = np.arange(1, model.mesh.n_nodes + 1)
+        if model.mesh.arm_nodes.shape[0] == model.mesh.n_nodes:
+            ids = ids[~model.mesh.arm_nodes]
     srow = {int(i): k for k, i in enumerate(st.ids)}
     drow = {int(i): k for k, i in enumerate(dp.ids)}
     sel = [i for i in ids.tolist() if i in srow and i in drow]
