@@ -46,6 +46,21 @@ def test_fixed_spring_plane_stress_vs_beam(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+def test_mesh_trend_of_K(tmp_path):
+    """The cheap default version of the convergence test: 4 and 5 elements through the
+    section. Refining lowers K (the coarse quadratic mesh is slightly stiff) by well under
+    0.1 % (measured 4 → 6: −0.008 %)."""
+    d = _one_spring("handtruck_fixed", 10.0)
+    ks = [float(analyze_calculix(d, "calculix", CalculixOptions(
+        mesh=MeshOptions(through=through), workdir=tmp_path), curve=False)
+        .response.stiffness_N_per_mm[0]) for through in (4, 5)]
+    print("mesh trend K (N/mm) through 4, 5:", ks)
+    assert ks[1] <= ks[0]
+    assert ks[0] / ks[1] - 1.0 < 1e-3
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.slow
 def test_mesh_convergence_of_K(tmp_path):
     """K with 4, 6 and 8 elements through the section (the element length follows): the
     changes shrink and the values settle to well under 0.5 %."""
@@ -77,26 +92,108 @@ def test_fixed_spring_b32r_vs_beam(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+def _three_revolute_springs(load: float = 100.0, **changes: object):
+    """Three springs pinned at both ends (one alone is a mechanism about its chord)."""
+    d = load_design(EXAMPLES / "handtruck_revolute.toml")
+    return d.with_changes(**{"wheel.n_spokes": 3, "load.value": load, "load.angles": 1,
+                             **changes})
+
+
+def test_revolute_springs_plane_stress_vs_beam(tmp_path):
+    """Pins at both ends: the part within RJ of each pin is a stiff arm turning about the pin
+    node (rim: held; hub: on the hub). Measured +0.48 % in K (3 springs, 100 N)."""
+    d = _three_revolute_springs()
+    beam = analyze(d, curve=False, torsion=False)
+    res = analyze_calculix(d, "calculix", CalculixOptions(workdir=tmp_path, initial=0.5,
+                                                          maximum=0.5), curve=False)
+    assert float(res.response.stiffness_N_per_mm[0]) == pytest.approx(
+        float(beam.stiffness_N_per_mm[0]), rel=PLANE_TOL)
+    # the peak lies mid-spring, where the C-spring bends tightest (R ≈ 17 mm, H/R ≈ 0.3):
+    # curved-beam (Winkler) inner fibre ≈ 1.1 × the straight-beam fibre stress
+    pk = res.von_mises_no_corners
+    assert 0.3 * beam.spring_length_mm < pk.s_mm < 0.7 * beam.spring_length_mm
+    assert 1.0 < pk.value / beam.max_stress_MPa < 1.2
+    assert not list(tmp_path.iterdir())
+
+
+def test_revolute_springs_b32r_vs_beam(tmp_path):
+    """Same, B32R with 20 elements in both (measured −0.20 %; 40 elements: +0.27 %)."""
+    d = _three_revolute_springs(**{"mesh.elements": 20})
+    beam = analyze(d, curve=False, torsion=False)
+    res = analyze_calculix(d, "calculix-beam", CalculixOptions(workdir=tmp_path, initial=0.5,
+                                                               maximum=0.5), curve=False)
+    assert float(res.response.stiffness_N_per_mm[0]) == pytest.approx(
+        float(beam.stiffness_N_per_mm[0]), rel=0.01)
+    assert not list(tmp_path.iterdir())
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["handtruck_fixed", "handtruck_revolute"])
 def test_full_wheel_plane_stress_vs_beam(name, tmp_path):
+    """Seven springs, nominal load (measured: fixed −0.02 %, 54 s; revolute +0.57 %, 36 s)."""
     d = load_design(EXAMPLES / f"{name}.toml").with_changes(**{"load.angles": 1})
     beam = analyze(d, curve=False, torsion=False)
     res = analyze_calculix(d, "calculix", CalculixOptions(workdir=tmp_path), curve=False)
+    print(name, "K beam", beam.stiffness_N_per_mm[0], "calculix",
+          res.response.stiffness_N_per_mm[0])
     assert float(res.response.stiffness_N_per_mm[0]) == pytest.approx(
         float(beam.stiffness_N_per_mm[0]), rel=PLANE_TOL)
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.slow
+def test_full_revolute_wheel_b32r_vs_beam(tmp_path):
+    """Seven springs pinned at both ends, 1113 N, 40 elements in both (measured +0.38 %,
+    about 2 minutes: the B32R knots make each Newton iteration expensive)."""
+    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(
+        **{"load.angles": 1, "mesh.elements": 40})
+    beam = analyze(d, curve=False, torsion=False)
+    res = analyze_calculix(d, "calculix-beam", CalculixOptions(workdir=tmp_path), curve=False)
+    print("revolute B32R K beam", beam.stiffness_N_per_mm[0], "calculix-beam",
+          res.response.stiffness_N_per_mm[0])
+    assert float(res.response.stiffness_N_per_mm[0]) == pytest.approx(
+        float(beam.stiffness_N_per_mm[0]), rel=0.01)
+    assert not list(tmp_path.iterdir())
+
+
+# coarse rings (the springs keep H_min/4): the rings' own flexibility is not what is checked
+RINGS = {"ring_size": 4.0}
+
+
+@pytest.mark.slow
+def test_one_piece_agrees_with_springs_model_for_inclined_ends(tmp_path):
+    """A case where both models must agree: ends inclined at 45° to the rings (a short
+    junction, no long partly buried length) and thick rings (rim 30 mm, bore 0.3 × hub).
+    What is left is the elastic root of the spring in the ring (extra end rotation, softer)
+    against the material the union adds in the obtuse corner (stiffer), each O(H/L) ≈ 2 %;
+    measured: one-piece +0.37 % over the springs model."""
+    d = _one_spring("handtruck_fixed", 10.0, **{"spoke.slope_rim": 45.0,
+                                                  "spoke.slope_hub": 45.0})
+    mesh = MeshOptions(rim_thickness=30.0, bore_fraction=0.3, **RINGS)
+    opts = CalculixOptions(mesh=mesh, workdir=tmp_path, initial=0.5, maximum=0.5)
+    k_sp = analyze_calculix(d, "calculix", opts, curve=False).response.stiffness_N_per_mm[0]
+    op = analyze_calculix(d, "calculix-onepiece", opts, curve=False)
+    print("45° ends, thick rings: K springs", k_sp, "one-piece", op.response.stiffness_N_per_mm[0])
+    assert float(op.response.stiffness_N_per_mm[0]) == pytest.approx(float(k_sp), rel=0.02)
+    assert op.von_mises_all.value >= op.von_mises_no_corners.value
+    assert not list(tmp_path.iterdir())
 
 
 @pytest.mark.slow
 def test_one_piece_is_stiffer_than_springs_between_rigid_bodies(tmp_path):
-    """The one-piece wheel merges the spring ends into elastic rings: the fused outer fibre
-    near the tangential joints stiffens, the elastic rings soften; measured net effect."""
+    """The example spring arrives tangentially: in the one-piece wheel its outer half is
+    fused with the ring over a long length before the centerline enters the body (where the
+    `embedded` clamp sits), so the one-piece spring is shorter in effect: measured +19 % in K
+    (1.849 → 2.204 N/mm), nearly the same with 30 mm thick rings (2.203): the merge, not
+    ring flexibility."""
     d = _one_spring("handtruck_fixed", 10.0)
-    k_sp = analyze_calculix(d, "calculix", CalculixOptions(workdir=tmp_path), curve=False)
-    k_op = analyze_calculix(d, "calculix-onepiece", CalculixOptions(workdir=tmp_path),
-                            curve=False)
-    assert k_op.response.stiffness_N_per_mm[0] > k_sp.response.stiffness_N_per_mm[0]
+    opts = CalculixOptions(mesh=MeshOptions(**RINGS), workdir=tmp_path, initial=0.5,
+                           maximum=0.5)
+    k_sp = analyze_calculix(d, "calculix", opts, curve=False)
+    k_op = analyze_calculix(d, "calculix-onepiece", opts, curve=False)
+    assert k_op.response.stiffness_N_per_mm[0] > 1.1 * k_sp.response.stiffness_N_per_mm[0]
     assert k_op.von_mises_all.value >= k_op.von_mises_no_corners.value
+    assert not list(tmp_path.iterdir())
 
 
 @pytest.mark.slow

@@ -509,8 +509,12 @@ def mesh_one_piece(geom: WheelGeometry, opts: MeshOptions,
         if len(fused) != 1:
             raise MeshError(f"the union of hub, springs and rim gave {len(fused)} separate "
                             "regions, expected one (a spring does not reach a ring?)")
-        # size: fine in and near the springs, coarser in the rings
-        curves = [c[1] for c in gmsh.model.getBoundary(fused, oriented=False)]
+        # size: fine in and near the springs' free edges (the boundary curves in the free
+        # annulus between the rings), coarser in the rings
+        curves = [c[1] for c in gmsh.model.getBoundary(fused, oriented=False)
+                  if r_hb + 1e-6 < _curve_mid_radius(gmsh, c[1]) < r_rb - 1e-6]
+        if not curves:
+            raise MeshError("no spring edges found between the hub and rim rings")
         fd = gmsh.model.mesh.field.add("Distance")
         gmsh.model.mesh.field.setNumbers(fd, "CurvesList", curves)
         gmsh.model.mesh.field.setNumber(fd, "Sampling", 400)
@@ -520,7 +524,6 @@ def mesh_one_piece(geom: WheelGeometry, opts: MeshOptions,
         gmsh.model.mesh.field.setNumber(ft, "SizeMax", ring)
         gmsh.model.mesh.field.setNumber(ft, "DistMin", 0.6 * h_min)
         gmsh.model.mesh.field.setNumber(ft, "DistMax", 0.6 * h_min + 4.0 * ring)
-        # the ring boundaries far from the springs need not be fine: restrict to spring curves
         gmsh.model.mesh.field.setAsBackgroundMesh(ft)
         gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
@@ -571,6 +574,13 @@ def mesh_one_piece(geom: WheelGeometry, opts: MeshOptions,
     return PlaneMesh(nodes=nodes, quads=quads, trias=trias, node_spring=owner, groups=groups,
                      corners=np.array(cpts).reshape(-1, 2), corner_radius=np.array(crad),
                      kind="onepiece")
+
+
+def _curve_mid_radius(gmsh: Any, tag: int) -> float:
+    """Distance from the centre of the midpoint (in parameter) of gmsh curve ``tag``."""
+    lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+    x, y, _ = gmsh.model.getValue(1, tag, [0.5 * (lo[0] + hi[0])])
+    return math.hypot(x, y)
 
 
 def _min_dist(points: FloatArray, polyline: FloatArray) -> FloatArray:
