@@ -105,6 +105,8 @@ def test_de_is_scipy_differential_evolution() -> None:
     ("cmaes", {"sigma": 0.2}, "optimize.options.sigma"),
     ("anneal", {"samples": 0}, "optimize.options.samples"),
     ("de", {"popsize": "big"}, "optimize.options.popsize"),
+    ("cmaes", {"restarts": "many"}, "optimize.options.restarts"),
+    ("anneal", {"reanneal": 1}, "optimize.options.reanneal"),
 ])
 def test_bad_options(name: str, opts: dict[str, object], field: str) -> None:
     with pytest.raises(InputError) as ei:

@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from inwheel.errors import InputError
 from inwheel.optimize.algorithm import Algorithm, FloatArray
 
 log = logging.getLogger(__name__)
@@ -65,7 +66,10 @@ class AdaptiveAnnealing(Algorithm):
         self.n_samples = self._option("samples", 5, int)
         self.reanneal_every = self._option("reanneal_every", 100, int)
         self.delta_x = self._option("delta_x", 1e-3)
-        self.reanneal = bool(self.options.get("reanneal", True))
+        re = self.options.get("reanneal", True)
+        if not isinstance(re, bool):
+            raise InputError(f"must be true or false, got {re!r}", "optimize.options.reanneal")
+        self.reanneal = re
         self.T0 = np.ones(D)
         self.k = np.zeros(D)              # generation index per parameter
         self.T_cost0 = 1.0

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from inwheel.errors import MissingDependencyError
+from inwheel.errors import InputError, MissingDependencyError
 from inwheel.optimize.algorithm import Algorithm, FloatArray
 
 log = logging.getLogger(__name__)
@@ -44,7 +44,11 @@ class CMAES(Algorithm):
         self.rng = np.random.default_rng(seed)
         self.sigma0 = self._option("sigma0", 0.25)
         self.popsize0 = self._option("popsize", 4 + int(3 * np.log(max(n, 1))), int)
-        self.max_restarts = int(self.options.get("restarts", 9))
+        r = self.options.get("restarts", 9)
+        if isinstance(r, bool) or not isinstance(r, int) or r < 0:
+            raise InputError(f"must be a whole number >= 0, got {r!r}",
+                             "optimize.options.restarts")
+        self.max_restarts = r
         self.tolfun = self._option("tolfun", 1e-9)
         self.tolx = self._option("tolx", 1e-7)
         self.restarts = 0
