@@ -8,7 +8,6 @@ from the rim keypoint (s = 0) to the hub keypoint (s = length).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,6 +81,22 @@ class Spoke:
         poly = np.concatenate([right, left[::-1]])
         return poly if _signed_area(poly) > 0 else poly[::-1]
 
+    def outline_at_params(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Outline polygon (CCW, (2m, 2)) from centerline parameters t (m,), with the arc
+        length of every polygon vertex's centerline point (2m,). Cheaper than
+        :meth:`outline` (no arc-length inversion); used by the geometry checks."""
+        c = self.spline(t)
+        d1 = self.spline(t, 1)
+        d1 = d1 / np.linalg.norm(d1, axis=1, keepdims=True)
+        nrm = np.stack([-d1[:, 1], d1[:, 0]], axis=1)
+        s = self.spline.arclength(t)
+        h = 0.5 * self.height_at(s)[:, None]
+        poly = np.concatenate([c - h * nrm, (c + h * nrm)[::-1]])
+        ss = np.concatenate([s, s[::-1]])
+        if _signed_area(poly) < 0:
+            return poly[::-1], ss[::-1]
+        return poly, ss
+
     def mirrored(self) -> Spoke:
         """Mirror image about the x axis (for symmetry tests)."""
         flip = np.array([1.0, -1.0])
@@ -146,63 +161,54 @@ def build_spoke(design: Design) -> Spoke:
     fr_dp = float(spline.arclength(spline.knots[dom])) / total
     law = HeightLaw(design.spoke.heights.resolved(), fr_dp)
     j, w = design.joints, design.wheel
-    s = np.linspace(0.0, total, _SCAN)
-    xy = spline.point_at(s)
-    r = np.hypot(xy[:, 0], xy[:, 1])
-
-    def first_exit(inside: NDArray[np.bool_], fn: Callable[[float], float]) -> float:
-        """Arc length where the centerline first leaves the region ``inside`` (from s=0)."""
-        out = np.nonzero(~inside)[0]
-        if len(out) == 0:
-            raise GeometryError("the whole spring lies inside a joint region")
-        i = int(out[0])
-        if i == 0:
-            return 0.0
-        return float(brentq(fn, s[i - 1], s[i], xtol=1e-10))
-
-    def last_exit(inside: NDArray[np.bool_], fn: Callable[[float], float]) -> float:
-        out = np.nonzero(~inside)[0]
-        if len(out) == 0:
-            raise GeometryError("the whole spring lies inside a joint region")
-        i = int(out[-1])
-        if i == len(s) - 1:
-            return total
-        return float(brentq(fn, s[i], s[i + 1], xtol=1e-10))
-
-    def radius(si: float) -> float:
-        p = spline.point_at(si)
-        return float(math.hypot(p[0], p[1]))
-
+    tt = np.linspace(0.0, float(spline.knots[-1]), _SCAN)
+    xy = spline(tt)
     k1, k3 = pts[0], pts[-1]
+    origin = np.zeros(2)
+
+    def exit_s(center: FloatArray, radius: float, inside_is_outer: bool,
+               from_end: bool) -> float:
+        """Arc length where the centerline, walking from the rim (or, ``from_end``, the hub)
+        keypoint, first leaves the region |x − center| ≥ radius (``inside_is_outer``) or
+        |x − center| < radius; refined by Brent's method on the spline parameter."""
+        dist = np.hypot(xy[:, 0] - center[0], xy[:, 1] - center[1])
+        tol = 1e-9 * max(radius, 1.0)
+        inside = dist >= radius - tol if inside_is_outer else dist <= radius + tol
+        out = np.nonzero(~inside)[0]
+        if len(out) == 0:
+            raise GeometryError("the whole spring lies inside a joint region")
+        i = int(out[-1] if from_end else out[0])
+        if (i == len(tt) - 1) if from_end else (i == 0):
+            return total if from_end else 0.0
+        a, b = (tt[i], tt[i + 1]) if from_end else (tt[i - 1], tt[i])
+
+        def f(ti: float) -> float:
+            p = spline(ti)
+            return float(math.hypot(p[0] - center[0], p[1] - center[1])) - radius
+
+        return float(spline.arclength(brentq(f, a, b, xtol=1e-12)))
+
     # rim end
     if design.joints.rim == "revolute":
-        d1 = np.linalg.norm(xy - k1, axis=1)
-        s_rim = first_exit(d1 < j.pin_radius,
-                           lambda si: float(np.linalg.norm(spline.point_at(si) - k1))
-                           - j.pin_radius)
+        s_rim = exit_s(k1, j.pin_radius, False, False)
     elif j.clamp == "embedded":
         if w.rim_body > w.rim_radius + 1e-9:
             raise GeometryError(
                 f"the rim body's inner radius {w.rim_body} is larger than the rim keypoint "
                 f"radius {w.rim_radius}: the spring does not reach the rim",
                 "wheel.rim_body_radius")
-        tol = 1e-9 * w.rim_radius
-        s_rim = first_exit(r >= w.rim_body - tol, lambda si: radius(si) - w.rim_body)
+        s_rim = exit_s(origin, w.rim_body, True, False)
     else:
         s_rim = 0.0
     # hub end
     if design.joints.hub == "revolute":
-        d3 = np.linalg.norm(xy - k3, axis=1)
-        s_hub = last_exit(d3 < j.pin_radius,
-                          lambda si: float(np.linalg.norm(spline.point_at(si) - k3))
-                          - j.pin_radius)
+        s_hub = exit_s(k3, j.pin_radius, False, True)
     elif j.clamp == "embedded":
         if w.hub_body < w.hub_radius - 1e-9:
             raise GeometryError(
                 f"the hub body's radius {w.hub_body} is smaller than the hub keypoint radius "
                 f"{w.hub_radius}: the spring does not reach the hub", "wheel.hub_body_radius")
-        tol = 1e-9 * w.hub_radius
-        s_hub = last_exit(r <= w.hub_body + tol, lambda si: radius(si) - w.hub_body)
+        s_hub = exit_s(origin, w.hub_body, False, True)
     else:
         s_hub = total
     if s_hub - s_rim < 0.1 * total:

@@ -63,8 +63,9 @@ def _outline_overlap(spoke: Spoke) -> float | None:
     """Arc length where two distant parts of the spring's outline overlap (the section
     footprints of centerline points far apart along the arc intersect), else None."""
     n = max(200, int(spoke.length / 0.25))
-    s = np.linspace(0.0, spoke.length, n)
-    c = spoke.spline.point_at(s)
+    t = np.linspace(0.0, float(spoke.spline.knots[-1]), n)
+    s = spoke.spline.arclength(t)
+    c = spoke.spline(t)
     h = spoke.height_at(s)
     hmax = float(h.max())
     pairs = cKDTree(c).query_pairs(hmax, output_type="ndarray")
@@ -99,8 +100,9 @@ def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
     spoke = build_spoke(design)
     w = design.wheel
     n_s = 401
-    s = np.linspace(0.0, spoke.length, n_s)
-    c = spoke.spline.point_at(s)
+    tq = np.linspace(0.0, float(spoke.spline.knots[-1]), n_s)
+    s = spoke.spline.arclength(tq)
+    c = spoke.spline(tq)
     r = np.hypot(c[:, 0], c[:, 1])
     tol = 1e-6 * w.rim_radius
     if check:
@@ -116,7 +118,8 @@ def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
                 f"the spring leaves the annulus: its centerline dips to radius {r[i_in]:.3f} "
                 f"mm at {s[i_in]:.2f} mm along it, inside the hub radius {w.hub_radius}; "
                 "change the offset (M_V), the length fraction (L_R) or the end slopes")
-        kappa = spoke.spline.curvature_at(s)
+        d1, d2 = spoke.spline(tq, 1), spoke.spline(tq, 2)
+        kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / np.linalg.norm(d1, axis=1) ** 3
         half = 0.5 * spoke.height_at(s)
         bad = np.abs(kappa) * half
         i_k = int(np.argmax(bad))
@@ -132,11 +135,14 @@ def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
                 "of the spring overlap); thin the section or open the spring's bend")
     clearance = math.inf
     if w.n_spokes > 1:
-        poly = spoke.outline(max(200, int(spoke.length / 0.5)))
+        t_end = float(spoke.spline.knots[-1])
+        poly, _ = spoke.outline_at_params(
+            np.linspace(0.0, t_end, max(200, int(spoke.length / 0.5))))
         rr = np.hypot(poly[:, 0], poly[:, 1])
         in_free = (rr > w.hub_body + 1e-9) & (rr < w.rim_body - 1e-9)
         # the neighbour's outline, finely sampled (0.1 mm), against this one's edges
-        fine = spoke.outline(max(400, int(spoke.length / 0.1)))
+        fine, _ = spoke.outline_at_params(
+            np.linspace(0.0, t_end, max(400, int(spoke.length / 0.1))))
         other = fine @ rotation(2.0 * math.pi / w.n_spokes).T
         ro = np.hypot(other[:, 0], other[:, 1])
         o_free = other[(ro > w.hub_body + 1e-9) & (ro < w.rim_body - 1e-9)]
