@@ -51,3 +51,16 @@ def test_one_piece_mesh_that_cannot_be_built(tmp_path):
 def test_too_few_elements_through_the_section():
     with pytest.raises(ValueError, match="at least 4"):
         MeshOptions(through=2)
+
+
+@pytest.mark.skipif(shutil.which("ccx") is None, reason="ccx not installed")
+def test_free_hub_on_revolute_joints_says_why_it_fails(tmp_path):
+    """Known limitation (docs/calculix.md): a free hub on pins is nearly a mechanism in
+    rotation; ccx stalls (measured: 0.26 % of 100 N reached). The error must say so."""
+    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(
+        **{"wheel.n_spokes": 3, "load.value": 100.0, "load.angles": 1,
+           "load.hub_rotation": "free"})
+    opts = CalculixOptions(workdir=tmp_path, initial=0.5, maximum=0.5, minimum=0.05)
+    with pytest.raises(ConvergenceError, match="mechanism in rotation"):
+        analyze_calculix(d, "calculix", opts, curve=False)
+    assert not list(tmp_path.iterdir())

@@ -197,6 +197,22 @@ def test_one_piece_is_stiffer_than_springs_between_rigid_bodies(tmp_path):
 
 
 @pytest.mark.slow
+def test_full_fixed_wheel_one_piece_vs_beam(tmp_path):
+    """Seven springs cut from one disc (coarse rings): the tangential springs merge into hub
+    and rim over a long length, so the one-piece wheel is much stiffer than the `embedded`
+    clamp of the beam solver (measured 27.69 vs 22.72 N/mm, +21.9 %; about 3 minutes)."""
+    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**{"load.angles": 1})
+    beam = analyze(d, curve=False, torsion=False)
+    res = analyze_calculix(d, "calculix-onepiece", CalculixOptions(
+        mesh=MeshOptions(**RINGS), workdir=tmp_path), curve=False)
+    ratio = float(res.response.stiffness_N_per_mm[0] / beam.stiffness_N_per_mm[0])
+    print("one-piece K", res.response.stiffness_N_per_mm[0], "beam", beam.stiffness_N_per_mm[0])
+    assert 1.1 < ratio < 1.35
+    assert res.von_mises_all.value > res.von_mises_no_corners.value
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.slow
 def test_full_fixed_wheel_b32r_vs_beam(tmp_path):
     """Seven springs, nominal load, 60 elements in both (measured −0.07 %, about 60 s)."""
     d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(

@@ -32,7 +32,7 @@ from inwheel.calculix.model import WheelModel, WidthMode, beam_model, load_steps
 from inwheel.calculix.results import parse_dat, parse_frd, principal, von_mises
 from inwheel.calculix.run import RunOutput, run_ccx, sigterm_raises
 from inwheel.design import Design
-from inwheel.errors import InputError
+from inwheel.errors import ConvergenceError, InputError
 from inwheel.geometry import WheelGeometry, build_wheel, rotation
 
 FloatArray = NDArray[np.float64]
@@ -40,6 +40,10 @@ log = logging.getLogger(__name__)
 
 SolverKind = Literal["calculix", "calculix-onepiece", "calculix-beam"]
 SOLVERS: tuple[str, ...] = ("calculix", "calculix-onepiece", "calculix-beam")
+FREE_REVOLUTE_HINT = (
+    "a free hub on revolute joints is (nearly) a mechanism in rotation (zero torsional "
+    "stiffness to first order), which ccx's Newton solver does not get past; the built-in "
+    "beam solver handles it, or use load.hub_rotation = 'locked' (see docs/calculix.md)")
 STATIONS = 121  # stations along a spring for the stress distribution and the deformed shape
 
 
@@ -191,6 +195,12 @@ def analyze_calculix(design: Design, solver: str = "calculix",
         pool = ThreadPoolExecutor(max_workers=max(1, opts.jobs))
         try:
             cases = list(pool.map(one, range(len(offsets))))
+        except ConvergenceError as exc:
+            cancel.set()
+            if d.load.hub_rotation == "free" and "revolute" in (d.joints.rim, d.joints.hub):
+                raise ConvergenceError(f"{exc} — {FREE_REVOLUTE_HINT}", exc.last_converged,
+                                       exc.last_converged_load) from exc
+            raise
         except BaseException:
             cancel.set()
             raise
