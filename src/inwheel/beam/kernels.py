@@ -30,7 +30,10 @@ BAND = 6  # half bandwidth of a spring's reduced stiffness matrix
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
 def _wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
+    """a reduced to [−π, π] (no trigonometry: a multiple of 2π is subtracted)."""
+    if -math.pi <= a <= math.pi:
+        return a
+    return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
@@ -83,17 +86,27 @@ def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):
             b2[i] = -z[i] / ln
         b1[2] += 1.0
         b2[5] += 1.0
-        gN = N / ln
         gM = (M1 + M2) / (ln * ln)
+        # with b = e3/e6 − z/l, Bᵀ K_l B + K_g regroups into rank-one terms in r, z, q:
+        # K = ka r rᵀ + czz z zᵀ + gM (r zᵀ + z rᵀ) − cq (q zᵀ + z qᵀ) + kb11 (e3e3ᵀ + e6e6ᵀ)
+        #     + kb12 (e3e6ᵀ + e6e3ᵀ),   q = e3 + e6,  cq = (kb11 + kb12)/l
+        ksum = kb11[e] + kb12[e]
+        czz = 2.0 * ksum / (ln * ln) + N / ln
+        cq = ksum / ln
+        kae = ka[e]
         for i in range(6):
             fe[e, i] = N * r[i] + M1 * b1[i] + M2 * b2[i]
+            qi = 1.0 if (i == 2 or i == 5) else 0.0
             for j in range(i, 6):
-                v = (ka[e] * r[i] * r[j]
-                     + kb11[e] * (b1[i] * b1[j] + b2[i] * b2[j])
-                     + kb12[e] * (b1[i] * b2[j] + b2[i] * b1[j])
-                     + gN * z[i] * z[j] + gM * (r[i] * z[j] + z[i] * r[j]))
+                qj = 1.0 if (j == 2 or j == 5) else 0.0
+                v = (kae * r[i] * r[j] + czz * z[i] * z[j] + gM * (r[i] * z[j] + z[i] * r[j])
+                     - cq * (qi * z[j] + z[i] * qj))
                 Ke[e, i, j] = v
                 Ke[e, j, i] = v
+        Ke[e, 2, 2] += kb11[e]
+        Ke[e, 5, 5] += kb11[e]
+        Ke[e, 2, 5] += kb12[e]
+        Ke[e, 5, 2] += kb12[e]
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
