@@ -54,13 +54,14 @@ def test_too_few_elements_through_the_section():
 
 
 @pytest.mark.skipif(shutil.which("ccx") is None, reason="ccx not installed")
-def test_free_hub_on_revolute_joints_says_why_it_fails(tmp_path):
-    """Known limitation (docs/calculix.md): a free hub on pins is nearly a mechanism in
-    rotation; ccx stalls (measured: 0.26 % of 100 N reached). The error must say so."""
+def test_free_hub_on_revolute_joints_b32r_says_why_it_fails(tmp_path):
+    """Known limitation (docs/calculix.md): the B32R model cannot prescribe the hub rotation
+    (no zero-moment search), and a free hub on pins is nearly a mechanism in rotation; the
+    error must say so (the plane models search, test_ccx_wheel.py)."""
     d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(
         **{"wheel.n_spokes": 3, "load.value": 100.0, "load.angles": 1,
-           "load.hub_rotation": "free"})
+           "load.hub_rotation": "free", "mesh.elements": 10})
     opts = CalculixOptions(workdir=tmp_path, initial=0.5, maximum=0.5, minimum=0.05)
     with pytest.raises(ConvergenceError, match="mechanism in rotation"):
-        analyze_calculix(d, "calculix", opts, curve=False)
+        analyze_calculix(d, "calculix-beam", opts, curve=False)
     assert not list(tmp_path.iterdir())

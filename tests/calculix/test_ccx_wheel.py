@@ -116,6 +116,39 @@ def test_revolute_springs_plane_stress_vs_beam(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+# The free hub's rotation ψ = −M(0)/k_ψ: the hub moment at ψ = 0 and the torsional slope both
+# come from the spring stiffnesses, each within the plane-vs-beam tolerance (2 %), so ψ
+# within 2 × 2 % = 4 %.
+PSI_TOL = 2 * PLANE_TOL
+
+
+def test_revolute_springs_free_hub_zero_moment_search(tmp_path):
+    """Free hub on pins: ccx runs with the hub rotation prescribed and the zero of the hub
+    moment is searched outside ccx. K and the hub rotation against the beam solver (free
+    hub); measured +0.48 % in K, ψ −0.1870° vs −0.1849° (+1.1 %), 4 ccx runs."""
+    d = _three_revolute_springs(**{"load.hub_rotation": "free"})
+    beam = analyze(d, curve=False, torsion=False)
+    res = analyze_calculix(d, "calculix", CalculixOptions(workdir=tmp_path, initial=0.5,
+                                                          maximum=0.5), curve=False)
+    r = res.response
+    assert r.hub_rotation == "free"
+    assert float(r.stiffness_N_per_mm[0]) == pytest.approx(
+        float(beam.stiffness_N_per_mm[0]), rel=PLANE_TOL)
+    assert float(r.hub_rotation_deg[0]) == pytest.approx(float(beam.hub_rotation_deg[0]),
+                                                         rel=PSI_TOL)
+    search = res.hub_search[0]
+    assert search is not None
+    print("free hub search (psi rad, M N*mm):", list(zip(search.psi_rad, search.moment_Nmm,
+                                                         strict=True)))
+    # the accepted run: |M| within 1e-6 F R_R, its ψ the reported rotation
+    assert abs(search.residual_Nmm[0]) <= search.tolerance_Nmm[0]
+    assert search.tolerance_Nmm[0] == pytest.approx(1e-6 * 100.0 * 115.0, rel=1e-3)
+    assert float(np.radians(r.hub_rotation_deg[0])) in search.psi_rad
+    assert 2 <= search.runs <= 12
+    assert res.to_json()["calculix"]["free_hub_search"][0]["ccx_runs"] == search.runs
+    assert not list(tmp_path.iterdir())
+
+
 def test_revolute_springs_b32r_vs_beam(tmp_path):
     """Same, B32R with 20 elements in both (measured −0.20 %; 40 elements: +0.27 %)."""
     d = _three_revolute_springs(**{"mesh.elements": 20})
@@ -138,6 +171,24 @@ def test_full_wheel_plane_stress_vs_beam(name, tmp_path):
           res.response.stiffness_N_per_mm[0])
     assert float(res.response.stiffness_N_per_mm[0]) == pytest.approx(
         float(beam.stiffness_N_per_mm[0]), rel=PLANE_TOL)
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.slow
+def test_full_revolute_wheel_free_hub_vs_beam(tmp_path):
+    """Seven springs pinned at both ends, 1113 N, free hub: the zero-moment search."""
+    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(
+        **{"load.angles": 1, "load.hub_rotation": "free"})
+    beam = analyze(d, curve=False, torsion=False)
+    res = analyze_calculix(d, "calculix", CalculixOptions(workdir=tmp_path), curve=False)
+    search = res.hub_search[0]
+    assert search is not None
+    print("free hub K beam", beam.stiffness_N_per_mm[0], "calculix",
+          res.response.stiffness_N_per_mm[0], "psi deg beam", beam.hub_rotation_deg[0],
+          "calculix", res.response.hub_rotation_deg[0], "runs", search.runs)
+    assert float(res.response.stiffness_N_per_mm[0]) == pytest.approx(
+        float(beam.stiffness_N_per_mm[0]), rel=PLANE_TOL)
+    assert abs(search.residual_Nmm[0]) <= search.tolerance_Nmm[0]
     assert not list(tmp_path.iterdir())
 
 

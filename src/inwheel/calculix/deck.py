@@ -147,6 +147,8 @@ class CcxModel:
     extra_materials: tuple[tuple[str, float, float], ...] = ()
     poisson_free: tuple[tuple[str, float, float], ...] = ()
     orientations: tuple[Orientation, ...] = ()
+    # general linear equations Σ c·u(node, dof) = 0: terms (node, dof, c), dependent first
+    linear_equations: tuple[tuple[tuple[int, int, float], ...], ...] = ()
 
 
 def _ids(ids: Iterable[int]) -> list[str]:
@@ -206,6 +208,9 @@ def write_deck(m: CcxModel) -> str:
     for dep, ind in m.equations:  # equal translations (a pin between two nodes)
         for dof in (1, 2):
             out += ["*EQUATION", "2", f"{dep}, {dof}, 1., {ind}, {dof}, -1."]
+    for terms in m.linear_equations:
+        out += ["*EQUATION", str(len(terms))]
+        out.append(", ".join(f"{n}, {d}, {_num(c)}" for n, d, c in terms))
     if m.fixes:
         out.append("*BOUNDARY")
         out += [_fix_line(f) for f in m.fixes]

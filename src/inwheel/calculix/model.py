@@ -26,6 +26,7 @@ Modelling choices (documented in ``docs/calculix.md``):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -320,9 +321,12 @@ def beam_model(design: Design, geom: WheelGeometry, elements: int | None = None,
 
 def load_steps(design: Design, model: WheelModel, direction_deg: float, values: list[float],
                *, initial: float = 0.1, maximum: float = 0.25, minimum: float = 1e-5,
-               max_increments: int = 300, nlgeom: bool = True) -> tuple[Transform, list[Step]]:
+               max_increments: int = 300, nlgeom: bool = True,
+               hub_psi: list[tuple[Fix, ...]] | None = None) -> tuple[Transform, list[Step]]:
     """The local system of the hub node (1 along the load, 2 across) and one step per load
-    value in ``values`` (each step ramps from the previous value to this one)."""
+    value in ``values`` (each step ramps from the previous value to this one). ``hub_psi``:
+    per step, the boundary conditions of a prescribed hub rotation (:func:`prescribed_hub`)
+    in place of the locked/free hub rotation."""
     a = math.radians(direction_deg)
     tr = Transform("HUBREF", (math.cos(a), math.sin(a), 0.0), (-math.sin(a), math.cos(a), 0.0))
     locked = design.load.hub_rotation == "locked"
@@ -335,7 +339,9 @@ def load_steps(design: Design, model: WheelModel, direction_deg: float, values: 
         else:
             cl = ()
             pres = (Fix(model.hub, 1, 1, v),)
-        if locked and model.kind != "beam":  # the beam model locks by an equation
+        if hub_psi is not None:
+            pres = pres + hub_psi[i]
+        elif locked and model.kind != "beam":  # the beam model locks by an equation
             pres = pres + (Fix(model.hub_rot, 3, 3),)
         steps.append(Step(nlgeom=nlgeom, initial=initial, maximum=maximum, minimum=minimum,
                           max_increments=max_increments, cloads=cl, prescribed=pres,
@@ -343,3 +349,45 @@ def load_steps(design: Design, model: WheelModel, direction_deg: float, values: 
                           energy_elset="EALL" if i == 0 else None, frd=True,
                           frd_3d=model.kind == "beam"))
     return tr, steps
+
+
+def prescribed_hub(model: WheelModel, direction_deg: float
+                   ) -> tuple[CcxModel, Callable[[float], tuple[Fix, ...]]]:
+    """The plane model with the hub rotation prescribed, for the free-hub search: the hub's
+    rigid body is replaced by linear equations u_i = u_hub + d_i for each tied node i, where
+    d_i = (R(ψ) − I) r_i is the displacement of a held dummy node (exact for any ψ: for a
+    given ψ a rigid motion is linear in the hub translation). CalculiX's rigid body with a
+    prescribed non-zero rotation stalls (measured: even without load). The hub node carries
+    the load frame (``*TRANSFORM``), so its terms are in local axes. Returns the model and
+    ψ ↦ the boundary conditions of one step."""
+    if model.kind == "beam" or model.mesh is None:
+        raise ValueError("only the plane models can prescribe the hub rotation")
+    m = model.ccx
+    tie = dict(m.nsets)["HUBTIE"]
+    pos = {int(i): k for k, i in enumerate(m.node_ids)}
+    hub_xy = m.nodes[pos[model.hub], :2]
+    r = m.nodes[[pos[int(i)] for i in tie], :2] - hub_xy[None, :]
+    first = int(np.max(m.node_ids)) + 1
+    dummy = np.arange(first, first + len(tie), dtype=np.int64)
+    a = math.radians(direction_deg)
+    ca, sa = math.cos(a), math.sin(a)
+    eqs: list[tuple[tuple[int, int, float], ...]] = []
+    for i, dn in zip(tie.tolist(), dummy.tolist(), strict=True):
+        eqs.append(((i, 1, 1.0), (model.hub, 1, -ca), (model.hub, 2, sa), (dn, 1, -1.0)))
+        eqs.append(((i, 2, 1.0), (model.hub, 1, -sa), (model.hub, 2, -ca), (dn, 2, -1.0)))
+    ccx = replace(
+        m, node_ids=np.concatenate([m.node_ids, dummy]),
+        nodes=np.vstack([m.nodes, np.column_stack([hub_xy[None, :] + r,
+                                                   np.zeros(len(tie))])]),
+        rigid_bodies=tuple(b for b in m.rigid_bodies if b.nset != "HUBTIE"),
+        fixes=m.fixes + (Fix(model.hub_rot, 1, 3), Fix(model.hub, 3, 3)),
+        linear_equations=m.linear_equations + tuple(eqs))
+
+    def fixes(psi: float) -> tuple[Fix, ...]:
+        d = r @ (rotation(psi) - np.eye(2)).T
+        out: list[Fix] = []
+        for dn, (dx, dy) in zip(dummy.tolist(), d, strict=True):
+            out += [Fix(dn, 1, 1, float(dx)), Fix(dn, 2, 2, float(dy)), Fix(dn, 3, 3)]
+        return tuple(out)
+
+    return ccx, fixes

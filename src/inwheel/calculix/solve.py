@@ -16,6 +16,7 @@ import logging
 import math
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -28,7 +29,14 @@ from scipy.spatial import cKDTree
 from inwheel.analysis import SpringStress, WheelResponse, fluctuation_angles
 from inwheel.calculix.deck import write_deck
 from inwheel.calculix.mesh import MeshOptions
-from inwheel.calculix.model import WheelModel, WidthMode, beam_model, load_steps, plane_model
+from inwheel.calculix.model import (
+    WheelModel,
+    WidthMode,
+    beam_model,
+    load_steps,
+    plane_model,
+    prescribed_hub,
+)
 from inwheel.calculix.results import parse_dat, parse_frd, principal, von_mises
 from inwheel.calculix.run import RunOutput, run_ccx, sigterm_raises
 from inwheel.design import Design
@@ -42,8 +50,17 @@ SolverKind = Literal["calculix", "calculix-onepiece", "calculix-beam"]
 SOLVERS: tuple[str, ...] = ("calculix", "calculix-onepiece", "calculix-beam")
 FREE_REVOLUTE_HINT = (
     "a free hub on revolute joints is (nearly) a mechanism in rotation (zero torsional "
-    "stiffness to first order), which ccx's Newton solver does not get past; the built-in "
-    "beam solver handles it, or use load.hub_rotation = 'locked' (see docs/calculix.md)")
+    "stiffness to first order), which ccx's Newton solver does not get past; the plane "
+    "models ('calculix', 'calculix-onepiece') find the free hub's rotation by a zero-moment "
+    "search, the B32R model cannot; use the built-in beam solver or load.hub_rotation = "
+    "'locked' (see docs/calculix.md)")
+# Free hub on revolute joints (plane models): ccx runs with the hub rotation prescribed and
+# the zero of the hub moment M(ψ) is found outside ccx (see _zero_moment, docs/calculix.md).
+HUB_MOMENT_TOL = 1e-6   # |M| / (|F| R_R) at which the hub is taken as free
+HUB_PSI_REL = 1e-3      # the last secant correction (or the bracket width) / |ψ| at most,
+HUB_PSI_TOL = 1e-8      # rad: or at most this (ψ near 0)
+HUB_PROBE = 1e-4        # rad: the second trial angle (from ψ = 0) for the first secant
+HUB_MAX_RUNS = 12       # ccx runs per load step at most
 STATIONS = 121  # stations along a spring for the stress distribution and the deformed shape
 
 
@@ -87,12 +104,37 @@ class PeakStress:
 
 
 @dataclass(frozen=True)
+class HubSearch:
+    """The zero-moment search of a free hub on revolute joints, one load angle: per ccx run
+    the prescribed hub rotation ``psi_rad`` and the moment ``moment_Nmm`` (N·mm, full width)
+    the springs put on the hub at the end of the searched step (``step``, 1-based); the
+    tolerance on |M| and the accepted run's residual moment, per step."""
+
+    step: tuple[int, ...]
+    psi_rad: tuple[float, ...]
+    moment_Nmm: tuple[float, ...]
+    tolerance_Nmm: tuple[float, ...]
+    residual_Nmm: tuple[float, ...]
+
+    @property
+    def runs(self) -> int:
+        return len(self.psi_rad)
+
+    def to_json(self) -> dict[str, object]:
+        return {"ccx_runs": self.runs, "step": list(self.step), "psi_rad": list(self.psi_rad),
+                "moment_Nmm": list(self.moment_Nmm), "tolerance_Nmm": list(self.tolerance_Nmm),
+                "residual_Nmm": list(self.residual_Nmm)}
+
+
+@dataclass(frozen=True)
 class CalculixResult:
     """A CalculiX analysis: ``response`` (the common :class:`WheelResponse`; its stresses are
     von Mises for the plane models, max |σ| fibre stress ≈ von Mises for the beam model, and
     its peak is the peak WITHOUT the singular corners) and the continuum extras at the first
     load angle: von Mises and max-principal peaks with the corners (``*_all``) and without
-    (``*_no_corners``), the corners found, mesh size, width mode, per-run wall times."""
+    (``*_no_corners``), the corners found, mesh size, width mode, per-angle wall times (all
+    ccx runs of the angle). ``hub_search``: per angle, the free hub's zero-moment search
+    (revolute joints, plane models; None where the hub was solved directly)."""
 
     response: WheelResponse
     solver: str
@@ -106,6 +148,7 @@ class CalculixResult:
     n_nodes: int
     n_elements: int
     run_wall_s: tuple[float, ...]
+    hub_search: tuple[HubSearch | None, ...] = ()
 
     def to_json(self) -> dict[str, object]:
         def pk(p: PeakStress) -> dict[str, float | int]:
@@ -123,6 +166,7 @@ class CalculixResult:
             "nodes": self.n_nodes,
             "elements": self.n_elements,
             "run_wall_s": list(self.run_wall_s),
+            "free_hub_search": [None if h is None else h.to_json() for h in self.hub_search],
         }
         return out
 
@@ -145,6 +189,7 @@ class _Case:
     iterations: int
     cuts: int
     wall: float
+    search: HubSearch | None = None
 
 
 def build_model(design: Design, solver: str, opts: CalculixOptions,
@@ -197,7 +242,8 @@ def analyze_calculix(design: Design, solver: str = "calculix",
             cases = list(pool.map(one, range(len(offsets))))
         except ConvergenceError as exc:
             cancel.set()
-            if d.load.hub_rotation == "free" and "revolute" in (d.joints.rim, d.joints.hub):
+            if model.kind == "beam" and d.load.hub_rotation == "free" and (
+                    "revolute" in (d.joints.rim, d.joints.hub)):
                 raise ConvergenceError(f"{exc} — {FREE_REVOLUTE_HINT}", exc.last_converged,
                                        exc.last_converged_load) from exc
             raise
@@ -210,18 +256,159 @@ def analyze_calculix(design: Design, solver: str = "calculix",
                      time.perf_counter() - t0)
 
 
+def _search_hub(d: Design, model: WheelModel) -> bool:
+    """Whether the hub rotation is found by the zero-moment search: a free hub on revolute
+    joints (always: the direct run stalls, see docs/calculix.md), plane models only."""
+    return (d.load.hub_rotation == "free" and "revolute" in (d.joints.rim, d.joints.hub)
+            and model.kind != "beam")
+
+
 def _run_case(d: Design, model: WheelModel, geom: WheelGeometry, opts: CalculixOptions,
               direction: float, values: list[float],
               cancel: threading.Event | None = None) -> _Case:
+    if _search_hub(d, model):
+        return _free_hub_case(d, model, geom, opts, direction, values, cancel)
+    out = _run(d, model, opts, direction, values, None, cancel)
+    return _parse_case(d, model, out, direction, values)
+
+
+def _run(d: Design, model: WheelModel, opts: CalculixOptions, direction: float,
+         values: list[float], hub_psi: list[float] | None,
+         cancel: threading.Event | None) -> RunOutput:
+    base = model.ccx
+    pres = None
+    if hub_psi is not None:
+        base, fixes = prescribed_hub(model, direction)
+        pres = [fixes(p) for p in hub_psi]
     tr, steps = load_steps(d, model, direction, values, initial=opts.initial,
                            maximum=opts.maximum, minimum=opts.minimum,
-                           max_increments=opts.max_increments)
-    ccx = replace(model.ccx, transforms=(tr,), steps=tuple(steps))
+                           max_increments=opts.max_increments, hub_psi=pres)
+    ccx = replace(base, transforms=(tr,), steps=tuple(steps))
     unit = "N" if d.load.type == "force" else "mm"
-    out = run_ccx(write_deck(ccx), executable=opts.executable, timeout=opts.timeout,
-                  threads=opts.threads, keep=opts.keep, workdir=opts.workdir,
-                  load_scale=d.load.value, load_unit=unit, cancel=cancel)
-    return _parse_case(d, model, out, direction, values)
+    return run_ccx(write_deck(ccx), executable=opts.executable, timeout=opts.timeout,
+                   threads=opts.threads, keep=opts.keep, workdir=opts.workdir,
+                   load_scale=d.load.value, load_unit=unit, cancel=cancel)
+
+
+def _hub_moment(model: WheelModel, out: RunOutput, step: int) -> tuple[float, float]:
+    """The moment (N·mm, full width) the springs put on the hub about its displaced centre
+    at the end of ``step`` (1-based), Σ (x + u − x_hub − u_hub) × RF over the hub's tied
+    nodes (deformed positions, global axes), and the magnitude of their force sum (N)."""
+    dat = parse_dat(out.dat)
+    hubu = dat.series("displacements", "HUBNODES")
+    k = [i for i, t in enumerate(hubu) if t.time <= step + 1e-9][-1]
+    su = dat.series("displacements", model.hub_side)[k]
+    sf = dat.series("forces", model.hub_side)[k]
+    hu = hubu[k]
+    row = np.nonzero(hu.ids == model.hub)[0][0]
+    pos = {int(i): j for j, i in enumerate(model.ccx.node_ids)}
+    x = model.ccx.nodes[[pos[int(i)] for i in su.ids], :2] + su.values[:, :2]
+    c = model.ccx.nodes[pos[model.hub], :2] + hu.values[row, :2]
+    f = sf.values[np.searchsorted(sf.ids, su.ids), :2] if not np.array_equal(
+        sf.ids, su.ids) else sf.values[:, :2]
+    r = x - c[None, :]
+    m = float(np.sum(r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0])) / model.scale
+    return m, float(np.linalg.norm(f.sum(axis=0))) / model.scale
+
+
+def _zero_moment(moment: Callable[[float], float], psi0: float, probe: float, tol: float,
+                 psi_tol: float, max_runs: int) -> float:
+    """The ψ of zero ``moment``: secant steps from ``psi0`` and ``psi0 + probe`` (each at
+    most 100× the last step); once two trial angles have moments of opposite sign, a step
+    that leaves their bracket is replaced by bisection (so the search cannot diverge).
+    Accepted: the last trial with |M| ≤ ``tol`` whose secant correction |M / slope| is at
+    most ``psi_tol`` or :data:`HUB_PSI_REL` × |ψ| (both criteria; the moment tolerance
+    alone accepted ψ = 0 on the seven-spring wheel, whose imbalance moment is below it), or
+    the better end of a bracket narrower than that. Each call is a ccx run
+    (``max_runs`` at most)."""
+    seen: dict[float, float] = {}
+
+    def f(psi: float) -> float:
+        if len(seen) >= max_runs:
+            raise ConvergenceError(
+                f"the free hub's zero-moment search did not converge in {max_runs} ccx runs "
+                f"(ψ rad, M N·mm): {sorted(seen.items())}")
+        seen[psi] = moment(psi)
+        return seen[psi]
+
+    a, fa = psi0, f(psi0)
+    b, fb = psi0 + probe, f(psi0 + probe)
+    while True:
+        if fb == fa:
+            raise ConvergenceError(f"the hub moment does not change with the hub rotation "
+                                   f"(ψ rad, M N·mm): {sorted(seen.items())}")
+        step = -fb * (b - a) / (fb - fa)
+        if abs(fb) <= tol and abs(step) <= max(psi_tol, HUB_PSI_REL * abs(b)):
+            return b
+        c = b + float(np.clip(step, -100.0 * abs(b - a), 100.0 * abs(b - a)))
+        pts = sorted(seen.items())
+        brackets = [(p, q) for (p, mp), (q, mq) in zip(pts, pts[1:], strict=False)
+                    if mp * mq <= 0.0]
+        if brackets:
+            lo, hi = min(brackets, key=lambda pq: pq[1] - pq[0])
+            if hi - lo <= max(psi_tol, HUB_PSI_REL * max(abs(lo), abs(hi))):
+                return lo if abs(seen[lo]) <= abs(seen[hi]) else hi
+            if not lo < c < hi:
+                c = 0.5 * (lo + hi)
+        a, fa, b, fb = b, fb, c, f(c)
+
+
+def _free_hub_case(d: Design, model: WheelModel, geom: WheelGeometry, opts: CalculixOptions,
+                   direction: float, values: list[float],
+                   cancel: threading.Event | None) -> _Case:
+    """A free hub on revolute joints: per load step, the hub rotation at the end of the
+    step is prescribed (ramped with the load) and searched for zero hub moment; the steps
+    before keep their found rotations. The accepted run is parsed as a free-hub run."""
+    psis: list[float] = []
+    hist: list[tuple[int, float, float]] = []
+    outs: dict[tuple[float, ...], RunOutput] = {}
+    resid: list[float] = []
+    wall = 0.0
+    iters = 0
+    cuts = 0
+    tols: list[float] = []
+    for j in range(len(values)):
+        vals = values[: j + 1]
+        scale = 1.0 if j == 0 else vals[j] / vals[j - 1]
+        start = psis[-1] * scale if psis else 0.0
+        norm: list[float] = []
+
+        def moment(psi: float, j: int = j, vals: list[float] = vals,
+                   norm: list[float] = norm) -> float:
+            nonlocal wall, iters, cuts
+            out = _run(d, model, opts, direction, vals, psis + [psi], cancel)
+            wall += out.wall_s
+            iters += sum(i.iterations for i in out.increments)
+            cuts += sum(1 for i in out.increments if i.attempts.endswith("U"))
+            m, f = _hub_moment(model, out, j + 1)
+            if not norm:
+                norm.append(f)
+            outs[tuple(psis + [psi])] = out
+            hist.append((j + 1, psi, m))
+            log.info("free hub search, step %d: psi = %.6g rad, M = %.6g N*mm", j + 1, psi, m)
+            return m
+
+        # the tolerance scale |F| R_R takes the hub force of the first run (force or travel)
+        m0 = moment(start)
+        tol = HUB_MOMENT_TOL * norm[0] * geom.rim_radius
+        tols.append(tol)
+        cache = {start: m0}
+
+        def cached(psi: float, cache: dict[float, float] = cache,
+                   moment: Callable[[float], float] = moment) -> float:
+            return cache[psi] if psi in cache else moment(psi)
+
+        # at least two runs: ψ = 0 alone cannot be accepted without the slope dM/dψ
+        psi = _zero_moment(cached, start, HUB_PROBE, tol, HUB_PSI_TOL, HUB_MAX_RUNS)
+        psis.append(psi)
+        resid.append(next(m for s, p, m in reversed(hist) if s == j + 1 and p == psi))
+    out = outs[tuple(psis)]
+    case = _parse_case(d, model, out, direction, values)
+    search = HubSearch(step=tuple(h[0] for h in hist), psi_rad=tuple(h[1] for h in hist),
+                       moment_Nmm=tuple(h[2] for h in hist), tolerance_Nmm=tuple(tols),
+                       residual_Nmm=tuple(resid))
+    return replace(case, psi=psis[0], iterations=iters, cuts=cuts, wall=wall,
+                   search=search)
 
 
 def _parse_case(d: Design, model: WheelModel, out: RunOutput, direction: float,
@@ -438,4 +625,5 @@ def _response(d: Design, solver: str, model: WheelModel, geom: WheelGeometry,
         n_nodes=int(mesh.n_nodes if mesh is not None else model.ccx.nodes.shape[0]),
         n_elements=int(mesh.n_elements if mesh is not None
                        else sum(b.conn.shape[0] for b in model.ccx.blocks)),
-        run_wall_s=tuple(c.wall for c in cases))
+        run_wall_s=tuple(c.wall for c in cases),
+        hub_search=tuple(c.search for c in cases))
