@@ -41,10 +41,6 @@ def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):
     """Internal force fe (n, 6), tangent Ke (n, 6, 6) and local forces fl (n, 3) = (N, M1, M2)
     of every element, for nodal state d (n+1, 3) and reference nodes X0 (n+1, 2)."""
     n = L0.shape[0]
-    r = np.zeros(6)
-    z = np.zeros(6)
-    b1 = np.zeros(6)
-    b2 = np.zeros(6)
     for e in range(n):
         # chord = reference chord + relative displacement; the deformation measures are
         # formed from the (small) relative displacement so that round-off does not grow
@@ -69,44 +65,69 @@ def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):
         fl[e, 0] = N
         fl[e, 1] = M1
         fl[e, 2] = M2
-        r[0] = -c
-        r[1] = -s
-        r[2] = 0.0
-        r[3] = c
-        r[4] = s
-        r[5] = 0.0
-        z[0] = s
-        z[1] = -c
-        z[2] = 0.0
-        z[3] = -s
-        z[4] = c
-        z[5] = 0.0
-        for i in range(6):
-            b1[i] = -z[i] / ln
-            b2[i] = -z[i] / ln
-        b1[2] += 1.0
-        b2[5] += 1.0
+        # r = (−p, 0, p, 0), z = (w, 0, −w, 0) with p = (c, s), w = (s, −c) (rotations
+        # at slots 2 and 5), q = e3 + e6. Regrouping Bᵀ K_l B + K_g (b = e3/e6 − z/l):
+        #   K = ka r rᵀ + czz z zᵀ + gM (r zᵀ + z rᵀ) − cq (q zᵀ + z qᵀ)
+        #       + kb11 (e3e3ᵀ + e6e6ᵀ) + kb12 (e3e6ᵀ + e6e3ᵀ)
+        # so the translational 4×4 block is [[Mt, −Mt], [−Mt, Mt]] with
+        #   Mt = ka p pᵀ + czz w wᵀ − gM (p wᵀ + w pᵀ)   and   K[trans, rot] = ∓cq w.
         gM = (M1 + M2) / (ln * ln)
-        # with b = e3/e6 − z/l, Bᵀ K_l B + K_g regroups into rank-one terms in r, z, q:
-        # K = ka r rᵀ + czz z zᵀ + gM (r zᵀ + z rᵀ) − cq (q zᵀ + z qᵀ) + kb11 (e3e3ᵀ + e6e6ᵀ)
-        #     + kb12 (e3e6ᵀ + e6e3ᵀ),   q = e3 + e6,  cq = (kb11 + kb12)/l
         ksum = kb11[e] + kb12[e]
         czz = 2.0 * ksum / (ln * ln) + N / ln
         cq = ksum / ln
         kae = ka[e]
-        for i in range(6):
-            fe[e, i] = N * r[i] + M1 * b1[i] + M2 * b2[i]
-            qi = 1.0 if (i == 2 or i == 5) else 0.0
-            for j in range(i, 6):
-                qj = 1.0 if (j == 2 or j == 5) else 0.0
-                v = (kae * r[i] * r[j] + czz * z[i] * z[j] + gM * (r[i] * z[j] + z[i] * r[j])
-                     - cq * (qi * z[j] + z[i] * qj))
-                Ke[e, i, j] = v
-                Ke[e, j, i] = v
-        Ke[e, 2, 2] += kb11[e]
-        Ke[e, 5, 5] += kb11[e]
-        Ke[e, 2, 5] += kb12[e]
-        Ke[e, 5, 2] += kb12[e]
+        wx = s
+        wy = -c
+        m00 = kae * c * c + czz * wx * wx - 2.0 * gM * c * wx
+        m01 = kae * c * s + czz * wx * wy - gM * (c * wy + s * wx)
+        m11 = kae * s * s + czz * wy * wy - 2.0 * gM * s * wy
+        vx = cq * wx
+        vy = cq * wy
+        # internal force f = N r + M1 b1 + M2 b2 = N r − ((M1 + M2)/l) z + M1 e3 + M2 e6
+        fz = (M1 + M2) / ln
+        fe[e, 0] = -N * c - fz * wx
+        fe[e, 1] = -N * s - fz * wy
+        fe[e, 2] = M1
+        fe[e, 3] = N * c + fz * wx
+        fe[e, 4] = N * s + fz * wy
+        fe[e, 5] = M2
+        k = Ke[e]
+        k[0, 0] = m00
+        k[0, 1] = m01
+        k[1, 0] = m01
+        k[1, 1] = m11
+        k[3, 3] = m00
+        k[3, 4] = m01
+        k[4, 3] = m01
+        k[4, 4] = m11
+        k[0, 3] = -m00
+        k[0, 4] = -m01
+        k[1, 3] = -m01
+        k[1, 4] = -m11
+        k[3, 0] = -m00
+        k[4, 0] = -m01
+        k[3, 1] = -m01
+        k[4, 1] = -m11
+        k[0, 2] = -vx
+        k[1, 2] = -vy
+        k[0, 5] = -vx
+        k[1, 5] = -vy
+        k[3, 2] = vx
+        k[4, 2] = vy
+        k[3, 5] = vx
+        k[4, 5] = vy
+        k[2, 0] = -vx
+        k[2, 1] = -vy
+        k[5, 0] = -vx
+        k[5, 1] = -vy
+        k[2, 3] = vx
+        k[2, 4] = vy
+        k[5, 3] = vx
+        k[5, 4] = vy
+        k[2, 2] = kb11[e]
+        k[5, 5] = kb11[e]
+        k[2, 5] = kb12[e]
+        k[5, 2] = kb12[e]
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
