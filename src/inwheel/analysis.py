@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, replace
-from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,9 +29,6 @@ from inwheel.errors import InputError
 from inwheel.geometry import WheelGeometry, build_wheel, rotation
 
 FloatArray = NDArray[np.float64]
-
-SolverName = Literal["beam"]
-
 
 @dataclass(frozen=True)
 class SpringStress:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,7 +66,7 @@ class StepRecord:
 
 @dataclass(frozen=True)
 class HubSolution:
-    """A converged wheel solve.
+    """A converged wheel solve (a solve that does not converge raises instead).
 
     ``hub``: hub motion (ux, uy mm; ψ rad), global. ``hub_force``: the springs' resultant on the
     hub that balances the load (Fx, Fy N; Mz N·mm), global. ``z``/``z_force``: the same in the
@@ -88,8 +88,7 @@ class HubSolution:
     steps: tuple[StepRecord, ...]
     cuts: int
     load: HubLoad
-    converged: bool = True
-    iterations: int = field(default=0)
+    iterations: int
 
 
 def _rot3(angle: float) -> FloatArray:
