@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -88,7 +89,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from inwheel.analysis import analyze, override, prepare
+    from inwheel.analysis import analyze_prepared, override, prepare
     from inwheel.commands.calculix import SOLVER_NAMES
     from inwheel.design import load_design
 
@@ -104,14 +105,14 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.elements is not None and args.elements < 2:
         raise InputError(f"must be at least 2, got {args.elements}", "--elements")
     d = load_design(args.design)
+    # override() rebuilds the Design, which validates the changed fields
     d = override(d, angles=args.angles, hub_rotation=args.hub, load=args.load,
                  clamp=args.clamp, elements=args.elements)
-    from inwheel.design import validate
-
-    validate(d)
     record: dict[str, Any]
+    t0 = time.perf_counter()
+    prepared = prepare(d)  # geometry checks before any solve; reused for the picture
     if args.solver == "beam":
-        resp = analyze(d, curve=not args.no_curve)
+        resp = analyze_prepared(prepared, curve=not args.no_curve, t0=t0)
         print_response(resp)
         record = resp.to_json()
     else:
@@ -124,7 +125,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.plot:
         from inwheel.plot import analysis_figure, save_figure
 
-        save_figure(analysis_figure(resp, prepare(d).geometry), args.plot)
+        save_figure(analysis_figure(resp, prepared.geometry), args.plot)
         print(f"wrote {args.plot}")
     return 0
 
