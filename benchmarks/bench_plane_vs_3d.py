@@ -3,7 +3,8 @@ the first load angle, hub locked and free, for the two bundled designs and the m
 optimized design, with the wall time of every run.
 
     python benchmarks/bench_plane_vs_3d.py [--only fixed,revolute,optimized] [--hub locked,free]
-                                           [--out table.md]
+                                           [--models calculix-3d,...] [--layers 4]
+                                           [--timeout 1800] [--out table.md]
 
 Rows are printed (and appended to ``--out``) as each run finishes; a run that fails prints
 its one-line reason. The optimized design is what ``scripts/demo`` writes
@@ -16,8 +17,11 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 from pathlib import Path
 
+from inwheel.calculix.solid import SolidOptions
+from inwheel.calculix.solve import CalculixOptions
 from inwheel.design import Design, load_design
 from inwheel.errors import InwheelError
 from inwheel.solvers import analyze
@@ -52,8 +56,14 @@ def main() -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--only", default="fixed,revolute,optimized")
     ap.add_argument("--hub", default="locked,free")
+    ap.add_argument("--models", default="",
+                    help="only these models (comma separated; default: all pairs)")
+    ap.add_argument("--layers", type=int, default=4, help="half-width layers of the 3D models")
+    ap.add_argument("--timeout", type=float, default=1800.0, help="per ccx run (s)")
     ap.add_argument("--out", type=Path)
     a = ap.parse_args()
+    wanted = set(filter(None, a.models.split(",")))
+    opts = replace(CalculixOptions(), solid=SolidOptions(layers=a.layers), timeout=a.timeout)
     head = ("| design | hub | model | K (N/mm) | 3D / plane | peak (MPa) | 3D / plane | "
             "wall (s) |\n|---|---|---|---|---|---|---|---|")
 
@@ -70,9 +80,11 @@ def main() -> int:
             for plane, solid in pairs(d):
                 ref: tuple[float, float] | None = None
                 for model in (plane, solid):
+                    if wanted and model not in wanted:
+                        continue
                     t0 = time.perf_counter()
                     try:
-                        r = analyze(d, model, curve=False, torsion=False)
+                        r = analyze(d, model, options=opts, curve=False, torsion=False)
                     except InwheelError as exc:
                         emit(f"| {name} | {hub} | {model} | failed: {exc} | | | | "
                              f"{time.perf_counter() - t0:.0f} |")
@@ -83,7 +95,8 @@ def main() -> int:
                         ref = (k, s)
                     elif ref is not None:
                         rk, rs = f"{k / ref[0]:.4f}", f"{s / ref[1]:.4f}"
-                    emit(f"| {name} | {hub} | {model} | {k:.3f} | {rk} | {s:.2f} | {rs} | "
+                    label = f"{model} ({a.layers} layers)" if model.endswith("-3d") else model
+                    emit(f"| {name} | {hub} | {label} | {k:.3f} | {rk} | {s:.2f} | {rs} | "
                          f"{time.perf_counter() - t0:.0f} |")
     return 0
 
