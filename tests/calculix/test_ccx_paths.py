@@ -123,6 +123,25 @@ def test_one_piece_elements_per_spring_are_the_free_part():
 
 @needs_ccx
 @pytest.mark.ccx
+def test_verify_command_shows_calculix_progress(tmp_path, capsys):
+    """``inwheel verify`` prints the CalculiX model's progress on stderr (meshing, then the
+    converged increments up to load factor 1), as ``analyze --solver calculix`` does, and the
+    comparison row of both solvers on stdout."""
+    from inwheel.cli import main
+    from inwheel.design import save_design
+
+    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(
+        **{"wheel.n_spokes": 1, "load.value": 10.0, "load.angles": 1})
+    f = tmp_path / "one.toml"
+    save_design(d, f)
+    assert main(["verify", str(f), "--solvers", "beam,calculix"]) == 0
+    out, err = capsys.readouterr()
+    assert "calculix: meshing" in err and "load factor 1.000" in err
+    assert "beam" in out and "calculix" in out
+
+
+@needs_ccx
+@pytest.mark.ccx
 def test_keypoint_clamp_runs_and_reports_progress(tmp_path):
     """The keypoint clamp through ccx (one spring, 10 N) against the beam solver, and the
     progress events: meshing, the mesh size, every converged increment up to load factor 1."""

@@ -53,7 +53,7 @@ def cmd_doctor(args: argparse.Namespace) -> int:
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
-    from inwheel.commands.wheel import _check_out
+    from inwheel.commands.wheel import ProgressLine, _check_out
     from inwheel.design import load_design
     from inwheel.fileio import write_json
     from inwheel.solvers import get_solver
@@ -74,11 +74,17 @@ def cmd_verify(args: argparse.Namespace) -> int:
         except InputError as exc:  # a combination this solver does not define
             rows.append({"solver": s, "skipped": str(exc)})
             continue
+        line = ProgressLine() if hasattr(solver, "progress") else None
+        if line is not None:  # the CalculiX solvers: meshing, increments on stderr
+            setattr(solver, "progress", line)  # noqa: B010 - not on the protocol
         try:
             r = solver.solve(prepared, curve=False, torsion=False)
         except InwheelError as exc:
             rows.append({"solver": s, "error": str(exc)})
             continue
+        finally:
+            if line is not None:
+                line.end()
         peak_all = r.max_stress_MPa
         if r.details is not None and r.details.json_key == "calculix":
             peak_all = r.details.von_mises_all.value  # type: ignore[attr-defined]
