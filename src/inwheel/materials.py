@@ -44,7 +44,9 @@ class Material:
 
     E, yield_strength, fatigue_strength, ultimate_strength, proportional_limit: MPa.
     density: kg/m³. ``yield_strength`` is the static limit used for SF_y,
-    ``fatigue_strength`` the endurance limit used for SF_ssy; ``proportional_limit`` a
+    ``fatigue_strength`` the endurance limit used for SF_ssy (read as a fully reversed
+    amplitude by the fatigue requirements) and ``fatigue_cycles`` the cycle count it holds
+    at (the S-N line of :mod:`inwheel.requirements.fatigue`); ``proportional_limit`` a
     measured elastic limit where one exists. ``sources``: (field, source) pairs, one per
     value. ``derating``: temperature points, ascending.
     """
@@ -62,6 +64,7 @@ class Material:
     proportional_limit: float | None = None
     sources: tuple[tuple[str, str], ...] = ()
     derating: tuple[DeratingPoint, ...] = ()
+    fatigue_cycles: float | None = None
 
     def __post_init__(self) -> None:
         if not (self.E > 0):
@@ -155,7 +158,7 @@ def _from_toml(key: str, vals: Mapping[str, Any]) -> Material:
         raise InputError(f"unknown material field(s) {sorted(unknown)} in the library",
                          f"materials.{key}")
     for f in ("E", "yield_strength", "fatigue_strength", "ultimate_strength",
-              "proportional_limit", "density", "nu"):
+              "proportional_limit", "density", "nu", "fatigue_cycles"):
         if f in vals and f not in sources:
             logger.warning("library material %s: %s has no source", key, f)
     pts = tuple(sorted((DeratingPoint(**p) for p in derating), key=lambda p: p.temperature))
