@@ -4,7 +4,9 @@ A design file has the tables ``[wheel]``, ``[spoke]`` (with ``[spoke.heights]``)
 ``[material]``, ``[load]``, ``[mesh]`` and ``[solver]``, and an optional ``[tread]``; every
 field has a readable name and the thesis's capital name is accepted as an alias (``R_H`` for
 ``wheel.hub_radius``, ``M_V`` for ``spoke.offset``, ...), anywhere in the file. ``[optimize]``
-is kept as given for the optimizer (a typed :class:`~inwheel.optimize_spec.OptimizeSpec`). See
+is kept as given for the optimizer (a typed :class:`~inwheel.optimize_spec.OptimizeSpec`);
+``[requirements]`` (a test list, :mod:`inwheel.requirements.spec`) is checked here and read
+by ``inwheel requirements`` (not kept in the :class:`Design`). See
 ``docs/design-files.md`` for every field; the fields, their units, ranges and aliases are
 declared once below (:mod:`inwheel.schema` tables) and read by :func:`design_from_dict`.
 
@@ -361,6 +363,11 @@ def design_from_dict(raw: Mapping[str, Any]) -> Design:
     """Build a :class:`Design` from a (TOML-shaped) mapping; aliases accepted anywhere."""
     raw = dict(raw)
     opt_raw = raw.pop("optimize", None)
+    req_raw = raw.pop("requirements", None)
+    if req_raw is not None:  # read by `inwheel requirements`; checked here like every table
+        from inwheel.requirements.spec import requirements_from_dict
+
+        requirements_from_dict(req_raw)
     groups: dict[str, dict[str, Any]] = {p: {} for p in _TABLES}
     seen: dict[str, str] = {}
     for key, value in schema.flatten(raw).items():

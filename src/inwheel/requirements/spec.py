@@ -199,8 +199,12 @@ def requirements_from_dict(raw: Any, prefix: str = "requirements", source: str =
             settings[key] = schema.coerce(value, float, f"{prefix}.{key}", SETTINGS[key])
         elif isinstance(value, dict):
             items.append(_read_one(key, value, prefix))
-        else:
+        elif schema.suggest(key, SETTINGS):
             raise schema.unknown(f"{prefix}.{key}", list(SETTINGS), STYLE, key=key)
+        else:
+            raise InputError(f"is neither a setting ({', '.join(SETTINGS)}) nor a requirement "
+                             f"table ([{prefix}.{key}] with a kind, e.g. kind = "
+                             f"\"stiffness\"), got {value!r}", f"{prefix}.{key}")
     if not items:
         raise InputError("no requirement given: add a table such as [requirements.static] "
                          "with kind = \"stopper\"", prefix)
