@@ -1,5 +1,5 @@
 """Each beam-model kind on a linear spring wheel with a closed form: N = 5 straight radial
-springs, K = (N/2)(EA/L + 12EI/(L³(1+Φ))) (tests/requirements/conftest.py).
+springs, K = (N/2)(EA/L + 12EI/(L³(1+Φ))) (tests/requirements/radial.py).
 
 At a hub travel δ the solver departs from linear theory by O((δ/L)²) (measured: 5e-8 in the
 energy and 1e-7 in the force at δ = 0.01 mm, L = 68 mm, four times that at 0.02 mm); the
@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import E, radial_design, radial_K
+from radial import E, radial_design, radial_K
 
 from inwheel.requirements import requirements_from_dict
-from inwheel.requirements.evaluate import Evaluator, Row
+from inwheel.requirements.checks import Evaluator, Row
 
 GAP = 0.01  # mm
 TOL = 1e-6

@@ -6,7 +6,7 @@ import argparse
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from inwheel.requirements.evaluate import Row
+    from inwheel.requirements.checks import Row
 
 
 def register(sub: Any) -> None:

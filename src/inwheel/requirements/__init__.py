@@ -9,7 +9,7 @@ fail or "not computed" and a margin per requirement (``docs/requirements.md``).
     ['fail', 'not computed', 'pass']
 
 :mod:`~inwheel.requirements.spec` reads the file (schema only, no solver);
-:mod:`~inwheel.requirements.evaluate` computes the rows on the beam model
+:mod:`~inwheel.requirements.checks` computes the rows on the beam model
 (:mod:`~inwheel.requirements.probe`, :mod:`~inwheel.requirements.contact`,
 :mod:`~inwheel.requirements.fatigue`).
 """
@@ -27,19 +27,19 @@ from inwheel.requirements.spec import (
 
 if TYPE_CHECKING:
     from inwheel.design import Design
-    from inwheel.requirements.evaluate import Row
+    from inwheel.requirements.checks import Row
 
 
 def evaluate(design: Design, reqs: Requirements) -> list[Row]:
     """Every requirement of ``reqs`` on ``design``: the rows of the table."""
-    from inwheel.requirements.evaluate import evaluate as _evaluate
+    from inwheel.requirements.checks import evaluate as _evaluate
 
     return _evaluate(design, reqs)
 
 
 def __getattr__(name: str) -> Any:
     if name == "Row":
-        from inwheel.requirements.evaluate import Row
+        from inwheel.requirements.checks import Row
 
         return Row
     raise AttributeError(name)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from inwheel.beam import HubLoad, HubSolution, solve_wheel
+from inwheel.beam import BeamModel, HubLoad, HubSolution, solve_wheel
 from inwheel.design import Design
 from inwheel.errors import ConvergenceError
 from inwheel.geometry import rotation
@@ -67,8 +67,9 @@ class Probe:
         self.prepared = beam_solver.prepare(self.design)
 
     @property
-    def model(self):  # type: ignore[no-untyped-def]
-        return self.prepared.model
+    def model(self) -> BeamModel:
+        model: BeamModel = self.prepared.model
+        return model
 
     @property
     def n_spokes(self) -> int:

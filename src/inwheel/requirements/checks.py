@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from inwheel.design import Design
 from inwheel.errors import ConvergenceError, InputError
@@ -27,6 +28,7 @@ from inwheel.requirements.spec import NEEDS, Requirement, Requirements
 from inwheel.response import fluctuation_angles
 
 Status = Literal["pass", "fail", "not computed"]
+FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -271,7 +273,7 @@ class Evaluator:
         for th in thetas:
             states.append(self.probe.at_force(force, th, start=states[-1] if states else None))
         # spring 0 with the load at offset θ + k·pitch sees what spring (−k mod N) sees at θ
-        rows = []
+        rows: list[FloatArray] = []
         for k in range(n):
             src = (-k) % n
             rows.extend(s.fibre_MPa[src].reshape(-1) for s in states)
