@@ -32,6 +32,8 @@ if TYPE_CHECKING:
     from inwheel.export.profile import WheelProfile
     from inwheel.geometry import WheelGeometry
     from inwheel.material_ranking import MaterialRanking
+    from inwheel.requirements import Requirements
+    from inwheel.requirements.checks import Row
     from inwheel.response import WheelResponse
 
 logger = logging.getLogger(__name__)
@@ -72,6 +74,8 @@ class ReportData:
     ranking: MaterialRanking | None
     travel_required: float | None = None
     run: RunSummary | None = None
+    test_list: tuple[Row, ...] | None = None  # `inwheel requirements` rows, when a list given
+    test_list_source: str = ""
 
 
 @dataclass(frozen=True)
@@ -95,8 +99,10 @@ def is_run_store(path: str | Path) -> bool:
 
 
 def report_data(design: Design, *, rank: bool = True, travel_required: float | None = None,
-                run: RunSummary | None = None) -> ReportData:
-    """Analyse ``design`` at nominal and maximum load and rank the materials."""
+                run: RunSummary | None = None, requirements: Requirements | None = None
+                ) -> ReportData:
+    """Analyse ``design`` at nominal and maximum load and rank the materials; with
+    ``requirements`` also check its test list (:mod:`inwheel.requirements`)."""
     from inwheel.export.profile import build_profile
     from inwheel.geometry import build_wheel
     from inwheel.material_ranking import rank_materials
@@ -113,7 +119,13 @@ def report_data(design: Design, *, rank: bool = True, travel_required: float | N
     ranking = rank_materials(design) if rank else None
     if travel_required is None:
         travel_required = ld.travel  # the design's own criterion, unless overridden
-    return ReportData(design, geom, prof, nominal, maximum, ranking, travel_required, run)
+    rows = None
+    if requirements is not None:
+        from inwheel.requirements import evaluate
+
+        rows = tuple(evaluate(design, requirements))
+    return ReportData(design, geom, prof, nominal, maximum, ranking, travel_required, run,
+                      rows, "" if requirements is None else requirements.source)
 
 
 def run_report_data(path: str | Path, *, rank: bool = True,
@@ -374,6 +386,25 @@ def _checks_html(checks: list[Check]) -> str:
         "<td>FAIL</td>", '<td class="verdict">FAIL</td>')
 
 
+def _test_list_html(data: ReportData) -> str:
+    """The rows of ``inwheel requirements`` (the same table), when a test list was given."""
+    if data.test_list is None:
+        return ""
+
+    def num(v: float | None) -> str:
+        return "—" if v is None else f"{v:.4g}"
+
+    rows, cls = [], []
+    for r in data.test_list:
+        rows.append([r.name, r.kind, num(r.value), num(r.limit), r.unit or "-",
+                     "—" if r.margin is None else f"{100 * r.margin:+.1f} %", r.status,
+                     r.model, r.note])
+        cls.append({"pass": "pass", "fail": "fail"}.get(r.status, ""))
+    return (f"<h3>Test list: {_e(data.test_list_source)}</h3>"
+            + _table(["requirement", "kind", "value", "limit", "unit", "margin", "status",
+                      "model", "note"], rows, cls, num={2, 3, 5}))
+
+
 def _design_tables(d: Design) -> str:
     raw = design_to_dict(d)
     out = []
@@ -466,16 +497,31 @@ def render_html(data: ReportData) -> str:
                    .read_text("utf-8"))
     return tpl.substitute(
         title=_e(f"inwheel design report: {d.name}"), subtitle=subtitle,
-        requirements=_checks_html(requirement_checks(data)),
+        requirements=_checks_html(requirement_checks(data)) + _test_list_html(data),
         design_tables=_design_tables(d), wheel_figures=wheel, response_figures=resp,
         response_notes=notes, ranking=_ranking_html(data.ranking),
         history=_history_html(data.run), version=_e(__version__))
 
 
+def _has_requirements(path: Path) -> bool:
+    from inwheel.schema import loads_toml
+
+    return "requirements" in loads_toml(path.read_text("utf-8"))
+
+
+def _evaluate(design: Design, reqs: Requirements) -> list[Row]:
+    from inwheel.requirements import evaluate
+
+    return evaluate(design, reqs)
+
+
 def write_report(source: str | Path, out: str | Path, *, pdf: bool = False, rank: bool = True,
-                 travel_required: float | None = None) -> list[Path]:
+                 travel_required: float | None = None,
+                 requirements: str | Path | None = None) -> list[Path]:
     """Write the report for a design file or a run store to ``out`` (atomic), and with
-    ``pdf`` a PDF beside it (same name, .pdf). Returns the files written."""
+    ``pdf`` a PDF beside it (same name, .pdf). ``requirements``: a test list to check
+    (default: a design file's own ``[requirements]`` table, if it has one). Returns the files
+    written."""
     from inwheel.design import load_design
     from inwheel.export._io import atomic_path, atomic_write_text, check_target
 
@@ -489,9 +535,20 @@ def write_report(source: str | Path, out: str | Path, *, pdf: bool = False, rank
     src = Path(source)
     if not src.is_file():
         raise InputError(f"no such design file or run store: {src}")
-    data = (run_report_data(src, rank=rank, travel_required=travel_required)
-            if is_run_store(src) else
-            report_data(load_design(src), rank=rank, travel_required=travel_required))
+    from inwheel.requirements import load_requirements
+
+    reqs = None if requirements is None else load_requirements(requirements)
+    if is_run_store(src):
+        data = run_report_data(src, rank=rank, travel_required=travel_required)
+        if reqs is not None:
+            data = replace(data, test_list=tuple(_evaluate(data.design, reqs)),
+                           test_list_source=reqs.source)
+    else:
+        design = load_design(src)
+        if reqs is None and _has_requirements(src):
+            reqs = load_requirements(src)
+        data = report_data(design, rank=rank, travel_required=travel_required,
+                           requirements=reqs)
     text = render_html(data)
     atomic_write_text(outp, text, "out")
     written = [outp]

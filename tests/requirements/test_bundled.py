@@ -98,3 +98,20 @@ def test_command_table_json_and_exit_codes(tmp_path: Path, capsys: pytest.Captur
     assert main(["requirements", str(dp), str(tmp_path / "missing.toml")]) == 2
     assert main(["requirements", str(dp), str(LIST), "--json", str(tmp_path / "no/x.json")]) \
         == 2
+
+
+def test_html_report_has_the_table(tmp_path: Path) -> None:
+    from inwheel.report import write_report
+
+    d = load_design(ROOT / "examples" / "handtruck_revolute.toml").with_mesh(elements=FAST)
+    dp = tmp_path / "rev.toml"
+    dp.write_text(dumps_design(d))
+    out = tmp_path / "r.html"
+    write_report(dp, out, rank=False, requirements=LIST)
+    html = out.read_text()
+    assert "Test list: requirements_handtruck.toml" in html
+    assert "static_1200lb" in html and "not computed: needs the 3D side-load model" in html
+    # a design without a list gets no table
+    plain = tmp_path / "p.html"
+    write_report(dp, plain, rank=False)
+    assert "Test list" not in plain.read_text()

@@ -24,6 +24,9 @@ def register(sub: Any) -> None:
                    help="also print it to PDF beside the HTML (needs headless chromium)")
     p.add_argument("--travel", type=float, metavar="MM",
                    help="required wheel travel at the maximum load (mm) for the check")
+    p.add_argument("--requirements", metavar="REQS.toml",
+                   help="also check this test list (as inwheel requirements; default: the "
+                        "design file's own [requirements] table, if any)")
     p.add_argument("--no-rank", action="store_true", help="skip the material ranking")
     p.add_argument("--force", action="store_true", help="overwrite an existing report")
     # write_report names its file "out"
@@ -42,6 +45,6 @@ def cmd_report(args: argparse.Namespace) -> int:
     if out.exists() and not args.force:
         raise InputError(f"{out} exists; pass --force to overwrite", "--out")
     for path in write_report(args.source, out, pdf=args.pdf, rank=not args.no_rank,
-                             travel_required=args.travel):
+                             travel_required=args.travel, requirements=args.requirements):
         print(f"wrote {path}")
     return 0
