@@ -18,6 +18,7 @@ D = str(EX / "handtruck_fixed.toml")
 OPT = str(EX / "optimize_handtruck_fixed.toml")
 SP = str(EX / "spring_cantilever.toml")
 M = str(EX / "wheelchair_rps.toml")
+REQ = str(EX / "requirements_handtruck.toml")
 
 # {tmp}: the test's folder (exists); {dir}: a folder there; {missing}: a file that does not
 # exist; {nofolder}: a file in a folder that does not exist; {text}: a text file that is not
@@ -76,6 +77,17 @@ CASES: list[tuple[str, list[str]]] = [
     ("runs show --plot", ["runs", "show", "{missing}", "--plot", "{tmp}/h.bmp"]),
     ("runs show --design-out", ["runs", "show", "{missing}", "--design-out", "{dir}"]),
     ("runs show --json", ["runs", "show", "{missing}", "--json", "{dir}"]),
+    # requirements
+    ("requirements missing", ["requirements", "{missing}"]),
+    ("requirements folder", ["requirements", "{dir}"]),
+    ("requirements text", ["requirements", "{text}"]),
+    ("requirements no table", ["requirements", D]),
+    ("requirements list missing", ["requirements", D, "{missing}"]),
+    ("requirements list text", ["requirements", D, "{text}"]),
+    *[(f"requirements --json {v}", ["requirements", D, REQ, f"--json={v}"])
+      for v in ["{dir}", "", "{nofolder}"]],
+    ("report --requirements missing", ["report", D, "--out", "{tmp}/r.html",
+                                       "--requirements", "{missing}"]),
     # spring
     ("spring missing", ["spring", "{missing}"]),
     ("spring folder", ["spring", "{dir}"]),

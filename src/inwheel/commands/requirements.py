@@ -52,7 +52,7 @@ def cmd_requirements(args: argparse.Namespace) -> int:
     from inwheel.fileio import check_target, write_json
     from inwheel.requirements import evaluate, load_requirements
 
-    if args.json:
+    if args.json is not None:
         check_target(args.json, "--json")
     d = load_design(args.design)
     reqs = load_requirements(args.reqs if args.reqs else args.design)
@@ -60,7 +60,7 @@ def cmd_requirements(args: argparse.Namespace) -> int:
     print(f"{d.name}: requirements of {reqs.source}")
     print(format_table(rows))
     print(summary(rows))
-    if args.json:
+    if args.json is not None:
         write_json(args.json, {"design": d.name, "requirements_file": reqs.source,
                                "requirements": [r.to_json() for r in rows]}, "--json")
         print(f"wrote {args.json}")
