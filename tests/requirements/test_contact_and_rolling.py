@@ -67,3 +67,18 @@ def test_rolling_history_by_symmetry_equals_direct_solves() -> None:
         assert np.allclose(direct.fibre_MPa[0], base.fibre_MPa[(-k) % n],
                            atol=1e-7 * base.peak_MPa)
     assert math.isfinite(base.peak_MPa)
+
+
+def test_first_contact_does_not_move_with_the_mesh() -> None:
+    # the joint zone ends where the section is clear of the body by half its height,
+    # interpolated between nodes: the first contact converges with the mesh (measured on the
+    # revolute wheel at 12.9°: 13.874, 13.852, 13.848, 13.848 mm at 40, 80, 150, 300 elements)
+    from inwheel.requirements.contact import first_contact
+
+    t = []
+    for el in (40, 80):
+        d = load_design(ROOT / "examples" / "handtruck_revolute.toml").with_mesh(elements=el)
+        c = first_contact(Probe(d), 180.0 / 7, 89.0)
+        assert c.travel_mm is not None
+        t.append(c.travel_mm)
+    assert t[0] == pytest.approx(t[1], rel=5e-3)

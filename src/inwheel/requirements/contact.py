@@ -52,11 +52,16 @@ def polyline_clearance(P: FloatArray, hp: FloatArray, Q: FloatArray, hq: FloatAr
     return out
 
 
-def clearances(probe: Probe, state: State | None, free_gap: float
+Edges = dict[str, tuple[NDArray[np.int_], FloatArray]]
+
+
+def clearances(probe: Probe, state: State | None, free_gap: float, edges: Edges | None = None
                ) -> dict[str, FloatArray]:
     """Clearances (mm) at ``state`` (None: unloaded) by kind: ``neighbour`` (N_SPK, n+1) spring
     k to spring k+1 (both ways, the smaller), ``hub body`` and ``rim body`` (N_SPK, n+1), and
-    ``hub body–rim body`` (1,)."""
+    ``hub body–rim body`` (1,). ``edges``: per body, the joint zone's end on each spring as
+    (node i, weight w) between nodes i and i+1 (:func:`joint_zones`); its section, placed by
+    interpolating the deformed centreline, is ``<body> (joint-zone edge)`` (N_SPK,)."""
     d = probe.design
     C = probe.centerlines(state)
     h = probe.heights_mm
@@ -74,6 +79,17 @@ def clearances(probe: Probe, state: State | None, free_gap: float
     out["hub body"] = r_hub - d.wheel.hub_body - 0.5 * h[None, :]
     out["rim body"] = d.wheel.rim_body - np.linalg.norm(C, axis=-1) - 0.5 * h[None, :]
     out["hub body–rim body"] = np.array([free_gap - float(np.hypot(*hub))])
+    for body, (i, w) in (edges or {}).items():
+        k = np.arange(n)
+        w = np.nan_to_num(w)
+        j = np.minimum(i + 1, C.shape[1] - 1)
+        p = (1.0 - w)[:, None] * C[k, i] + w[:, None] * C[k, j]
+        hp = (1.0 - w) * h[i] + w * h[j]
+        if body == "hub body":
+            c = np.linalg.norm(p - hub[None, :], axis=-1) - d.wheel.hub_body - 0.5 * hp
+        else:
+            c = d.wheel.rim_body - np.linalg.norm(p, axis=-1) - 0.5 * hp
+        out[f"{body} (joint-zone edge)"] = c
     return out
 
 
@@ -90,19 +106,35 @@ class Contact:
     reached_force_N: float
 
 
-def counted(c0: dict[str, FloatArray], h: FloatArray) -> dict[str, NDArray[np.bool_]]:
+def joint_zones(c0: dict[str, FloatArray], h: FloatArray
+                ) -> tuple[dict[str, NDArray[np.bool_]], Edges]:
     """The sections a contact check counts, from the unloaded clearances ``c0``: those clear
-    in the unloaded wheel, less the joint zones: from the rim end (body: rim) or the hub end
-    (hub) every section up to the first that is clear of the body by half its height."""
+    in the unloaded wheel, less the joint zones. A joint zone runs from the rim end (rim
+    body) or the hub end (hub body) to where the section first stands clear of the body by
+    half its height (c0 = h/2, interpolated between nodes: its end does not move with the
+    mesh); the nodes inside are not counted and the section at its end is (the edges)."""
     out = {k: v > 0.0 for k, v in c0.items()}
-    for body, order in (("rim body", slice(None)), ("hub body", slice(None, None, -1))):
+    edges: Edges = {}
+    for body, rev in (("rim body", False), ("hub body", True)):
         m = out[body]
-        for k in range(m.shape[0]):
-            clear = c0[body][k][order] >= 0.5 * h[order]
-            first = int(np.argmax(clear)) if np.any(clear) else clear.size
-            idx = np.arange(m.shape[1])[order][:first]
-            m[k, idx] = False
-    return out
+        n_sp, n_nodes = m.shape
+        idx = np.zeros(n_sp, dtype=np.int_)
+        wts = np.zeros(n_sp)
+        for k in range(n_sp):
+            order = np.arange(n_nodes)[::-1] if rev else np.arange(n_nodes)
+            g = c0[body][k][order] - 0.5 * h[order]  # ≥ 0: clear by half a height
+            clear = g >= 0.0
+            first = int(np.argmax(clear)) if np.any(clear) else n_nodes
+            m[k, order[:first]] = False
+            if first == 0 or first == n_nodes:  # no zone, or the whole spring
+                idx[k], wts[k] = (order[0], 0.0) if first == 0 else (0, np.nan)
+                continue
+            a, b = order[first - 1], order[first]  # g(a) < 0 ≤ g(b)
+            t = g[first - 1] / (g[first - 1] - g[first])
+            lo, w = (b, 1.0 - t) if rev else (a, t)  # node lo and weight toward lo + 1
+            idx[k], wts[k] = lo, w
+        edges[body] = (idx, wts)
+    return out, edges
 
 
 def _touching(c: dict[str, FloatArray], masks: dict[str, NDArray[np.bool_]]
@@ -127,11 +159,14 @@ def first_contact(probe: Probe, offset_deg: float, free_gap: float, steps: int =
                   bisections: int = 10) -> Contact:
     """Ramp the hub along the load direction (turned by ``offset_deg``) to the free gap
     between hub body and rim body in ``steps`` and find the first contact."""
-    c0 = counted(clearances(probe, None, free_gap), probe.heights_mm)
+    masks, edges = joint_zones(clearances(probe, None, free_gap), probe.heights_mm)
+    for key, (_, w) in edges.items():  # NaN: the whole spring lies in the joint zone
+        masks[f"{key} (joint-zone edge)"] = np.isfinite(w)
+    c0 = masks
     ramp = probe.ramp(free_gap, offset_deg, steps)
     prev: State | None = None
     for s in ramp:
-        gap, what = _touching(clearances(probe, s, free_gap), c0)
+        gap, what = _touching(clearances(probe, s, free_gap, edges), c0)
         if gap <= 0.0:
             lo_t = 0.0 if prev is None else prev.travel_mm
             hi_t, hi_s, hi_what = s.travel_mm, s, what
@@ -139,7 +174,7 @@ def first_contact(probe: Probe, offset_deg: float, free_gap: float, steps: int =
             for _ in range(bisections):
                 mid = 0.5 * (lo_t + hi_t)
                 ms = probe.at_travel(mid, offset_deg, start=lo_s)
-                g, w = _touching(clearances(probe, ms, free_gap), c0)
+                g, w = _touching(clearances(probe, ms, free_gap, edges), c0)
                 if g <= 0.0:
                     hi_t, hi_s, hi_what = mid, ms, w
                 else:
