@@ -175,8 +175,8 @@ class Evaluator:
         rows.append(upper(f"{req.name}/engage", req.kind, at_gap.peak_MPa, y, "MPa",
                           self.probe.label,
                           f"peak spring stress when the stopper engages ({gap:g} mm, "
-                          f"{at_gap.force_N:.4g} N) vs yield: the stopper engages before any "
-                          "spring yields", force_at_gap_N=at_gap.force_N))
+                          f"{at_gap.force_N:.4g} N) vs yield (the stopper must engage before any "
+                          "spring yields)", force_at_gap_N=at_gap.force_N))
         return rows
 
     def contact(self, req: Requirement) -> Row:
