@@ -174,9 +174,9 @@ def first_contact(probe: Probe, offset_deg: float, free_gap: float, steps: int =
             for _ in range(bisections):
                 mid = 0.5 * (lo_t + hi_t)
                 ms = probe.at_travel(mid, offset_deg, start=lo_s)
-                g, w = _touching(clearances(probe, ms, free_gap, edges), c0)
+                g, hit = _touching(clearances(probe, ms, free_gap, edges), c0)
                 if g <= 0.0:
-                    hi_t, hi_s, hi_what = mid, ms, w
+                    hi_t, hi_s, hi_what = mid, ms, hit
                 else:
                     lo_t, lo_s = mid, ms
             return Contact(offset_deg, hi_t, hi_s.force_N, hi_what, s.travel_mm, s.force_N)
