@@ -2,11 +2,22 @@
 fail or "not computed" and a margin per requirement (``docs/requirements.md``).
 
     >>> from inwheel import load_design
-    >>> from inwheel.requirements import evaluate, load_requirements
-    >>> rows = evaluate(load_design("examples/handtruck_revolute.toml"),
-    ...                 load_requirements("examples/requirements_handtruck.toml"))
-    >>> sorted({r.status for r in rows})
-    ['fail', 'not computed', 'pass']
+    >>> from inwheel.requirements import evaluate, requirements_from_dict
+    >>> reqs = requirements_from_dict({
+    ...     "stopper_gap": 12.0,
+    ...     "k": {"kind": "stiffness", "min": 121.5, "max": 148.5},
+    ...     "static": {"kind": "stopper", "load": 5338.0},
+    ...     "side": {"kind": "side_load", "load": 1334.0}})
+    >>> d = load_design("examples/handtruck_revolute.toml").with_mesh(elements=40)
+    >>> for r in evaluate(d, reqs):
+    ...     print(f"{r.name:13s} {r.status:12s} {r.value or 0:7.2f} {r.unit or '-'}")
+    k             fail          150.13 N/mm
+    static        fail           85.47 MPa
+    static/engage fail           85.47 MPa
+    side          not computed    0.00 -
+
+The whole thesis list is ``examples/requirements_handtruck.toml``
+(:func:`load_requirements`).
 
 :mod:`~inwheel.requirements.spec` reads the file (schema only, no solver);
 :mod:`~inwheel.requirements.checks` computes the rows on the beam model
