@@ -129,3 +129,35 @@ def test_not_computed_kinds_never_pass() -> None:
     assert r["side"].status == "not computed"
     assert r["side"].note == "not computed: needs the 3D side-load model (not built yet)"
     assert r["cor"].status == "not computed" and r["cor"].value is None
+
+
+def test_rolling_fatigue_on_the_linear_wheel() -> None:
+    # rolling under F = K δ: a clamp fibre of each spring sees N/A ± M/W = −a cos φ ± b sin φ
+    # over a revolution (φ: the load's angle to the spring), a = Eδ/L, b = 3EHδ/(L²(1+Φ)):
+    # one fully reversed cycle of amplitude √(a² + b²) per revolution, sampled at 12 points
+    # per pitch (60 per turn: the sampled extremes are within cos(3°) of it), so the damage
+    # per revolution lies between 1/N(A) and 1/N(A cos 3°) on the S-N line
+    import dataclasses
+    import math
+
+    from inwheel.requirements.fatigue import SNCurve
+
+    d = radial_design(material={"name": "delrin-100"})
+    weak = dataclasses.replace(d.material, ultimate_strength=2.0, fatigue_strength=0.1,
+                               fatigue_cycles=1e6)  # small stresses count on this S-N line
+    d = dataclasses.replace(d, material=weak)
+    ev = Evaluator(d, requirements_from_dict(
+        {"wheel_diameter": 200.0,
+         "r": {"kind": "rolling_fatigue", "load": K * GAP, "revolutions": 1000.0}}))
+    r = ev.rows()[0]
+    L, H = 68.0, 2.8
+    A_, I_ = 40.0 * H, 40.0 * H**3 / 12.0
+    phi = 12.0 * E * I_ / (5.0 / 6.0 * E / 2.7 * A_ * L**2)
+    a, b = E * GAP / L, 3 * E * H * GAP / (L**2 * (1 + phi))
+    amp = math.hypot(a, b)
+    sn = SNCurve(2.0, 0.1, 1e6)
+    lo, hi = 1.0 / sn.life_cycles(amp * math.cos(math.radians(3.0))), 1.0 / sn.life_cycles(amp)
+    dmg = r.extras["damage_per_revolution"]
+    assert lo * (1 - TOL) <= dmg <= hi * (1 + TOL)
+    assert r.value == pytest.approx(1000.0 * dmg, rel=1e-12)
+    assert r.extras["life_km"] == pytest.approx(math.pi * 200.0 / 1e6 / dmg, rel=1e-12)

@@ -269,9 +269,15 @@ class Evaluator:
         n = self.design.wheel.n_spokes
         pitch = 360.0 / n
         thetas = [pitch * j / per_pitch for j in range(per_pitch)]
+        gap, _ = self._stopper_gap()
         states: list[State] = []
         for th in thetas:
-            states.append(self.probe.at_force(force, th, start=states[-1] if states else None))
+            if gap is None:
+                states.append(self.probe.at_force(force, th,
+                                                  start=states[-1] if states else None))
+            else:  # a load that reaches the stopper at some angle is held there
+                states.append(with_stopper(self.probe, force, th, gap,
+                                           self.reqs.stopper_stiffness).state)
         # spring 0 with the load at offset θ + k·pitch sees what spring (−k mod N) sees at θ
         rows: list[FloatArray] = []
         for k in range(n):
