@@ -161,3 +161,9 @@ def test_rolling_fatigue_on_the_linear_wheel() -> None:
     assert lo * (1 - TOL) <= dmg <= hi * (1 + TOL)
     assert r.value == pytest.approx(1000.0 * dmg, rel=1e-12)
     assert r.extras["life_km"] == pytest.approx(math.pi * 200.0 / 1e6 / dmg, rel=1e-12)
+
+
+def test_cyclic_travel_beyond_the_free_gap_fails() -> None:
+    r = rows({"c": {"kind": "cyclic", "travel": 1.0, "cycles": 10.0}},
+             material={"name": "delrin-100"}, rim_body_radius=22.5)["c"]
+    assert r.status == "fail" and "hub reaches the rim body first" in r.note

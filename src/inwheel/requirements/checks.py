@@ -224,6 +224,10 @@ class Evaluator:
         if curve is None:
             return not_computed(req, miss, "MPa")
         assert req.cycles is not None
+        if req.travel is not None and req.travel >= self.free_gap:
+            return Row(req.name, req.kind, None, req.travel, "mm", None, "fail",
+                       self.probe.label, f"the travel {req.travel:g} mm is not below the free "
+                       f"gap {self.free_gap:.4g} mm: the hub reaches the rim body first")
         gap, _ = self._stopper_gap()
         states = []
         for off in self.offsets:
