@@ -100,6 +100,21 @@ def test_command_table_json_and_exit_codes(tmp_path: Path, capsys: pytest.Captur
         == 2
 
 
+def test_html_table(design_rows: tuple[Design, list[Row]]) -> None:
+    from types import SimpleNamespace
+
+    from inwheel.report import _test_list_html
+
+    _, rows = design_rows
+    html = _test_list_html(SimpleNamespace(test_list=tuple(rows),  # type: ignore[arg-type]
+                                           test_list_source="requirements_handtruck.toml"))
+    assert "Test list: requirements_handtruck.toml" in html
+    assert html.count("<tr") == len(rows) + 1
+    assert "static_1200lb" in html and "not computed: needs the 3D side-load model" in html
+    assert _test_list_html(SimpleNamespace(test_list=None)) == ""  # type: ignore[arg-type]
+
+
+@pytest.mark.slow
 def test_html_report_has_the_table(tmp_path: Path) -> None:
     from inwheel.report import write_report
 
@@ -111,7 +126,3 @@ def test_html_report_has_the_table(tmp_path: Path) -> None:
     html = out.read_text()
     assert "Test list: requirements_handtruck.toml" in html
     assert "static_1200lb" in html and "not computed: needs the 3D side-load model" in html
-    # a design without a list gets no table
-    plain = tmp_path / "p.html"
-    write_report(dp, plain, rank=False)
-    assert "Test list" not in plain.read_text()
