@@ -108,7 +108,8 @@ class Evaluator:
             out.append(p.at_force(force, off, start=out[-1] if out else None))
         return out
 
-    def allowable(self, safety: float | None, name: str) -> tuple[float | None, str]:
+    def allowable(self, safety: float | None) -> tuple[float | None, str]:
+        """yield / safety factor (None and the missing field without a yield strength)."""
         y = self.design.material.yield_strength
         if y is None:
             return None, "material.yield_strength"
@@ -142,7 +143,7 @@ class Evaluator:
 
     def stopper(self, req: Requirement) -> list[Row]:
         gap, why = self._stopper_gap()
-        allow, missing = self.allowable(req.safety_factor, req.name)
+        allow, missing = self.allowable(req.safety_factor)
         if allow is None:
             return [not_computed(req, missing, "MPa")]
         if gap is None:
@@ -337,7 +338,7 @@ class Evaluator:
             head += f" ({why})"
         extras = {"spring_energy_J": e, "stopper_energy_J": rest, "peak_stress_MPa": peak}
         if req.stopper_takes_rest:
-            allow, missing = self.allowable(req.safety_factor, req.name)
+            allow, missing = self.allowable(req.safety_factor)
             if allow is None:
                 return not_computed(req, missing, "MPa")
             return upper(req.name, req.kind, peak, allow, "MPa", self.probe.label,
