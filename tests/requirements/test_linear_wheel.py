@@ -60,6 +60,17 @@ def test_stopper_rigid_and_compliant() -> None:
                  material={"E": E, "nu": 0.35, "yield_strength": 65.0})["s"]
     assert under.extras["stopper_force_N"] == 0.0
     assert under.extras["travel_mm"] == pytest.approx(0.5 * GAP, rel=TOL)
+    # the stress is linear in the travel: the springs reach a yield of 1 MPa at
+    # gap · 1 / σ(gap), below the gap (the engage row fails) or above it
+    y_at = GAP / rigid["s/engage"].value  # travel per MPa
+    low = rows({"stopper_gap": GAP, **req}, material={"E": E, "nu": 0.35,
+                                                      "yield_strength": 1.0})["s/engage"]
+    assert low.extras["yield_travel_mm"] == pytest.approx(y_at, rel=TOL)
+    assert (low.status == "pass") == (y_at > GAP)
+    small = rows({"stopper_gap": GAP, **req}, material={"E": E, "nu": 0.35,
+                                                        "yield_strength": 0.1})["s/engage"]
+    assert small.extras["yield_travel_mm"] == pytest.approx(0.1 * y_at, rel=TOL)
+    assert small.status == "fail"
     # no yield strength: not computed, never a pass
     none = rows({"stopper_gap": GAP, **req})["s"]
     assert none.status == "not computed" and "material.yield_strength" in none.note

@@ -173,12 +173,43 @@ class Evaluator:
         assert y is not None
         at_gap = max((self.probe.at_travel(gap, off) for off in self.offsets),
                      key=lambda s: s.peak_MPa)
+        first_yield = self.yield_travel(at_gap.offset_deg, y, gap)
+        where = ("the springs do not reach yield before the hub reaches the rim body"
+                 if first_yield is None else
+                 f"the springs reach yield at {first_yield:.4g} mm of travel")
         rows.append(upper(f"{req.name}/engage", req.kind, at_gap.peak_MPa, y, "MPa",
                           self.probe.label,
                           f"peak spring stress when the stopper engages ({gap:g} mm, "
                           f"{at_gap.force_N:.4g} N) vs yield (the stopper must engage before any "
-                          "spring yields)", force_at_gap_N=at_gap.force_N))
+                          f"spring yields); {where} (load angle {at_gap.offset_deg:.3g}°)",
+                          force_at_gap_N=at_gap.force_N, yield_travel_mm=first_yield))
         return rows
+
+    def yield_travel(self, offset_deg: float, yield_MPa: float, gap: float,
+                     iterations: int = 60) -> float | None:
+        """The hub travel (mm) at which the springs' peak stress reaches ``yield_MPa`` at load
+        angle ``offset_deg`` (bisection on displacement-controlled solves), searched below the
+        free gap; None when they stay below yield there."""
+        hi = gap if self.probe.at_travel(gap, offset_deg).peak_MPa >= yield_MPa else None
+        lo = 0.0
+        if hi is None:
+            lo = gap
+            top = 0.999 * self.free_gap
+            try:
+                if self.probe.at_travel(top, offset_deg).peak_MPa < yield_MPa:
+                    return None
+            except ConvergenceError:
+                return None
+            hi = top
+        for _ in range(iterations):
+            mid = 0.5 * (lo + hi)
+            if self.probe.at_travel(mid, offset_deg).peak_MPa >= yield_MPa:
+                hi = mid
+            else:
+                lo = mid
+            if hi - lo < 1e-7 * hi:
+                break
+        return 0.5 * (lo + hi)
 
     def contact(self, req: Requirement) -> Row:
         worst = None
