@@ -1,0 +1,186 @@
+"""Contact in the deformed state: springs against their neighbours, the hub body and the rim
+body, and the hub body against the rim body, along a displacement-controlled ramp of the hub.
+
+Each spring is its deformed centreline with the section height at every node: a section is
+clear of a neighbour when the distance between the centrelines exceeds the half heights'
+sum (point to segment, both ways, the height interpolated along the segment); clear of the
+hub body (a circle of ``wheel.hub_body_radius`` about the moved hub centre) when its
+distance from the circle exceeds half its height; the rim body likewise (inside the circle of
+``wheel.rim_body_radius``). Where a section already overlaps a body in the unloaded wheel it
+is part of the joint there (the spring leaving the hub or rim material) and is not counted.
+The first contact is bracketed on the ramp and refined by bisection on the hub travel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from inwheel.requirements.probe import Probe, State
+
+FloatArray = NDArray[np.float64]
+
+
+def polyline_clearance(P: FloatArray, hp: FloatArray, Q: FloatArray, hq: FloatArray
+                       ) -> FloatArray:
+    """For every point of P (m, 2) with section height hp (m,), the clearance to the
+    polyline Q (k, 2) with heights hq (k,): min over Q's segments of distance − (hp + h)/2,
+    h interpolated at the closest point (mm, negative = overlap)."""
+    from scipy.spatial import cKDTree
+
+    A, B = Q[:-1], Q[1:]
+    AB = B - A
+    # only points near Q can touch it: a point within (hp + h)/2 <= hmax of a segment has a
+    # node of Q within hmax + (longest segment)/2; the others get that distance as a bound
+    reach = float(np.max(hp) + np.max(hq)) * 0.5 + 0.5 * float(np.sqrt(np.max(
+        np.einsum("ij,ij->i", AB, AB))))
+    nn, _ = cKDTree(Q).query(P)
+    near = nn < reach
+    out = nn - reach + 1e-9
+    if not np.any(near):
+        return out
+    P, hp = P[near], hp[near]
+    L2 = np.maximum(np.einsum("ij,ij->i", AB, AB), 1e-300)
+    AP = P[:, None, :] - A[None, :, :]
+    t = np.clip(np.einsum("mkj,kj->mk", AP, AB) / L2, 0.0, 1.0)
+    close = A[None] + t[..., None] * AB[None]
+    dist = np.linalg.norm(P[:, None, :] - close, axis=-1)
+    h = hq[:-1][None] + t * (hq[1:] - hq[:-1])[None]
+    out[near] = np.min(dist - 0.5 * (hp[:, None] + h), axis=1)
+    return out
+
+
+Edges = dict[str, tuple[NDArray[np.int_], FloatArray]]
+
+
+def clearances(probe: Probe, state: State | None, free_gap: float, edges: Edges | None = None
+               ) -> dict[str, FloatArray]:
+    """Clearances (mm) at ``state`` (None: unloaded) by kind: ``neighbour`` (N_SPK, n+1) spring
+    k to spring k+1 (both ways, the smaller), ``hub body`` and ``rim body`` (N_SPK, n+1), and
+    ``hub body–rim body`` (1,). ``edges``: per body, the joint zone's end on each spring as
+    (node i, weight w) between nodes i and i+1 (:func:`joint_zones`); its section, placed by
+    interpolating the deformed centreline, is ``<body> (joint-zone edge)`` (N_SPK,)."""
+    d = probe.design
+    C = probe.centerlines(state)
+    h = probe.heights_mm
+    n = C.shape[0]
+    hub = np.zeros(2) if state is None else state.hub_mm
+    out: dict[str, FloatArray] = {}
+    if n >= 2:
+        nb = np.full(C.shape[:2], np.inf)
+        pairs = [(0, 1)] if n == 2 else [(k, (k + 1) % n) for k in range(n)]
+        for a, b in pairs:
+            nb[a] = np.minimum(nb[a], polyline_clearance(C[a], h, C[b], h))
+            nb[b] = np.minimum(nb[b], polyline_clearance(C[b], h, C[a], h))
+        out["neighbour"] = nb
+    r_hub = np.linalg.norm(C - hub[None, None, :], axis=-1)
+    out["hub body"] = r_hub - d.wheel.hub_body - 0.5 * h[None, :]
+    out["rim body"] = d.wheel.rim_body - np.linalg.norm(C, axis=-1) - 0.5 * h[None, :]
+    out["hub body–rim body"] = np.array([free_gap - float(np.hypot(*hub))])
+    for body, (i, w) in (edges or {}).items():
+        k = np.arange(n)
+        w = np.nan_to_num(w)
+        j = np.minimum(i + 1, C.shape[1] - 1)
+        p = (1.0 - w)[:, None] * C[k, i] + w[:, None] * C[k, j]
+        hp = (1.0 - w) * h[i] + w * h[j]
+        if body == "hub body":
+            c = np.linalg.norm(p - hub[None, :], axis=-1) - d.wheel.hub_body - 0.5 * hp
+        else:
+            c = d.wheel.rim_body - np.linalg.norm(p, axis=-1) - 0.5 * hp
+        out[f"{body} (joint-zone edge)"] = c
+    return out
+
+
+@dataclass(frozen=True)
+class Contact:
+    """The first contact on a ramp at one load angle: ``travel_mm``/``force_N`` (None when
+    none was found), ``what`` touched; ``reached_*``: how far the ramp got."""
+
+    offset_deg: float
+    travel_mm: float | None
+    force_N: float | None
+    what: str
+    reached_travel_mm: float
+    reached_force_N: float
+
+
+def joint_zones(c0: dict[str, FloatArray], h: FloatArray
+                ) -> tuple[dict[str, NDArray[np.bool_]], Edges]:
+    """The sections a contact check counts, from the unloaded clearances ``c0``: those clear
+    in the unloaded wheel, less the joint zones. A joint zone runs from the rim end (rim
+    body) or the hub end (hub body) to where the section first stands clear of the body by
+    half its height (c0 = h/2, interpolated between nodes: its end does not move with the
+    mesh); the nodes inside are not counted and the section at its end is (the edges)."""
+    out = {k: v > 0.0 for k, v in c0.items()}
+    edges: Edges = {}
+    for body, rev in (("rim body", False), ("hub body", True)):
+        m = out[body]
+        n_sp, n_nodes = m.shape
+        idx = np.zeros(n_sp, dtype=np.int_)
+        wts = np.zeros(n_sp)
+        for k in range(n_sp):
+            order = np.arange(n_nodes)[::-1] if rev else np.arange(n_nodes)
+            g = c0[body][k][order] - 0.5 * h[order]  # ≥ 0: clear by half a height
+            clear = g >= 0.0
+            first = int(np.argmax(clear)) if np.any(clear) else n_nodes
+            m[k, order[:first]] = False
+            if first == 0 or first == n_nodes:  # no zone, or the whole spring
+                idx[k], wts[k] = (order[0], 0.0) if first == 0 else (0, np.nan)
+                continue
+            a, b = order[first - 1], order[first]  # g(a) < 0 ≤ g(b)
+            t = g[first - 1] / (g[first - 1] - g[first])
+            lo, w = (b, 1.0 - t) if rev else (a, t)  # node lo and weight toward lo + 1
+            idx[k], wts[k] = lo, w
+        edges[body] = (idx, wts)
+    return out, edges
+
+
+def _touching(c: dict[str, FloatArray], masks: dict[str, NDArray[np.bool_]]
+              ) -> tuple[float, str]:
+    """The smallest clearance among the sections counted, and its kind."""
+    best, what = np.inf, ""
+    for k, v in c.items():
+        mask = masks[k]
+        if np.any(mask):
+            vm = np.where(mask, v, np.inf)
+            i = int(np.argmin(vm))
+            m = float(vm.flat[i])
+            if m < best:
+                best, what = m, k
+                if v.ndim == 2:
+                    spring, node = np.unravel_index(i, v.shape)
+                    what = f"{k} (spring {spring}, node {node})"
+    return best, what
+
+
+def first_contact(probe: Probe, offset_deg: float, free_gap: float, steps: int = 24,
+                  bisections: int = 10) -> Contact:
+    """Ramp the hub along the load direction (turned by ``offset_deg``) to the free gap
+    between hub body and rim body in ``steps`` and find the first contact."""
+    masks, edges = joint_zones(clearances(probe, None, free_gap), probe.heights_mm)
+    for key, (_, w) in edges.items():  # NaN: the whole spring lies in the joint zone
+        masks[f"{key} (joint-zone edge)"] = np.isfinite(w)
+    c0 = masks
+    ramp = probe.ramp(free_gap, offset_deg, steps)
+    prev: State | None = None
+    for s in ramp:
+        gap, what = _touching(clearances(probe, s, free_gap, edges), c0)
+        if gap <= 0.0:
+            lo_t = 0.0 if prev is None else prev.travel_mm
+            hi_t, hi_s, hi_what = s.travel_mm, s, what
+            lo_s = prev
+            for _ in range(bisections):
+                mid = 0.5 * (lo_t + hi_t)
+                ms = probe.at_travel(mid, offset_deg, start=lo_s)
+                g, hit = _touching(clearances(probe, ms, free_gap, edges), c0)
+                if g <= 0.0:
+                    hi_t, hi_s, hi_what = mid, ms, hit
+                else:
+                    lo_t, lo_s = mid, ms
+            return Contact(offset_deg, hi_t, hi_s.force_N, hi_what, s.travel_mm, s.force_N)
+        prev = s
+    last = ramp[-1] if ramp else None
+    return Contact(offset_deg, None, None, "", 0.0 if last is None else last.travel_mm,
+                   0.0 if last is None else last.force_N)
