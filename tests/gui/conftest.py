@@ -39,8 +39,10 @@ def browser() -> Iterator[Any]:
         b.close()
 
 
-@pytest.fixture()
+@pytest.fixture(scope="module")
 def page(browser: Any, server: dict[str, Any]) -> Iterator[Any]:
+    """One page for the module's tests (loading Plotly.js and the first analysis takes
+    seconds on a loaded machine); each test opens its tab and its design."""
     ctx = browser.new_context(viewport={"width": 1500, "height": 1000}, accept_downloads=True)
     pg = ctx.new_page()
     errors: list[str] = []

@@ -7,7 +7,7 @@ const $$ = (s, el = document) => Array.from(el.querySelectorAll(s));
 const S = {
   form: null, info: null, design: null, optimize: null, file: null,
   last: null, seq: 0, inflight: false, pending: null, drawnSeq: 0,
-  latencies: [], run: null, poll: null, spring: null,
+  latencies: [], timings: [], run: null, poll: null, spring: null,
 };
 window.inwheel = S;  // for the browser tests: latencies, the last analysis
 
@@ -187,9 +187,12 @@ async function sendAnalysis(req) {
   S.inflight = true;
   $("#status").textContent = req.live ? "analysing (live mesh)…" : "analysing…";
   let r;
+  const tSend = performance.now();
   try { r = await api("/api/analyze", {design: req.design, live: req.live}); }
   catch (e) { r = {error: "the server did not answer (" + e + ")"}; }
   S.inflight = false;
+  req.fetch_ms = performance.now() - tSend;
+  req.wait_ms = tSend - req.t0;
   const next = S.pending; S.pending = null;
   if (r.error) {
     clearErrors();
@@ -261,9 +264,17 @@ async function drawAnalysis(r, req) {
   const title = `${r.design}: ${fmt(r.load.value)} ${r.load.type === "force" ? "N" : "mm"}, true scale, ` +
     `${r.elements_per_spring} el./spring, hub ${r.hub_rotation}`;
   const el = $("#wheel-plot");
-  S.mark = {t0: req.t0, seq: req.seq, live: req.live};
+  S.mark = {t0: req.t0, seq: req.seq, live: req.live, fetch_ms: req.fetch_ms, wait_ms: req.wait_ms,
+            server_ms: r.server_ms, tPlot: performance.now()};
   await Plotly.react(el, wheelTraces(pic, r.design_stress_MPa), wheelLayout(title, pic, false), PCONF);
   drawResults(r);
+  // while dragging, the side plots follow once the wheel is drawn (the wheel first)
+  if (req.live) { clearTimeout(S.sideTimer); S.sideTimer = setTimeout(() => drawSide(r), 120); }
+  else drawSide(r);
+}
+
+function drawSide(r) {
+  const pic = r.picture;
   Plotly.react($("#curve-plot"), [{x: r.force_travel.travel_mm, y: r.force_travel.force_N, mode: "lines+markers", name: "force–travel"}],
     {title: {text: "force–travel (first load angle)", font: {size: 13}}, margin: {l: 50, r: 10, t: 30, b: 40},
      xaxis: {title: {text: "hub travel along the load (mm)"}}, yaxis: {title: {text: "force (N)"}}}, PCONF);
@@ -275,7 +286,7 @@ async function drawAnalysis(r, req) {
   Plotly.react($("#stress-plot"), st, {title: {text: "stress along each spring (first angle)", font: {size: 13}},
     margin: {l: 50, r: 10, t: 30, b: 40}, xaxis: {title: {text: "s from the rim keypoint (mm)"}}, yaxis: {title: {text: "stress (MPa)"}}, showlegend: false}, PCONF);
   $("#status").className = "msg";
-  $("#status").textContent = `analysed in ${fmt(r.server_ms, 3)} ms on the server (beam solver, ${r.elements_per_spring} elements per spring)`;
+  $("#status").textContent = `${r.elements_per_spring === S.info.live_elements ? "" : ""}analysed in ${fmt(r.server_ms, 3)} ms on the server (beam solver, ${r.elements_per_spring} elements per spring)`;
 }
 
 function onWheelDrawn() {
@@ -284,7 +295,11 @@ function onWheelDrawn() {
   if (!m || m.seq <= S.drawnSeq) return;
   S.drawnSeq = m.seq;
   const ms = performance.now() - m.t0;
-  if (m.live) S.latencies.push(ms);
+  if (m.live) {
+    S.latencies.push(ms);
+    S.timings.push({total_ms: ms, wait_ms: m.wait_ms, fetch_ms: m.fetch_ms, server_ms: m.server_ms,
+                    plot_ms: performance.now() - m.tPlot});
+  }
   S.lastLatency = ms;
 }
 
