@@ -162,7 +162,9 @@ def _floats(a: Any) -> list[float]:
 
 
 def _pts(a: Any) -> list[list[float]]:
-    return [[round(float(x), 4), round(float(y), 4)] for x, y in np.asarray(a, dtype=float)]
+    """(n, 2) points to 1e-4 mm (what a picture needs; keeps the JSON small)."""
+    out: list[list[float]] = np.round(np.asarray(a, dtype=float), 4).tolist()
+    return out
 
 
 def wheel_picture(resp: Any, geom: Any) -> dict[str, Any]:
@@ -183,7 +185,7 @@ def wheel_picture(resp: Any, geom: Any) -> dict[str, Any]:
         "hub_radius": geom.hub_radius, "rim_radius": geom.rim_radius,
         "hub_body_radius": geom.hub_body_radius, "rim_body_radius": geom.rim_body_radius,
         "deformed": [_pts(p) for p in deformed],
-        "stress_MPa": [[round(float(v), 4) for v in row] for row in sig],
+        "stress_MPa": np.round(sig, 4).tolist(),
         "s_mm": _floats(s),
         "hub_center_mm": [ux, uy],
         "load_angle_deg": resp.load_direction_deg + float(resp.angles_deg[0]),
@@ -207,18 +209,18 @@ def analysis_payload(d: Any, elements: int | None = None) -> dict[str, Any]:
     resp = solver.solve(prepared)
     rec = resp.to_json()
     rec["picture"] = wheel_picture(resp, prepared.geometry)
+    rec["spring_mass_g"] = _mass_g(d, prepared.geometry)
     rec["server_ms"] = 1e3 * (time.perf_counter() - t0)
-    mass = _mass_g(d)
-    rec["spring_mass_g"] = mass
     return rec
 
 
-def _mass_g(d: Any) -> float | None:
-    from inwheel.optimize.problem import spring_volume
+def _mass_g(d: Any, geom: Any) -> float | None:
+    """The springs' mass (g): their volume (the optimizer's measure) times the density."""
+    from inwheel.optimize.problem import springs_volume
 
     if d.material.density is None:
         return None
-    return float(spring_volume(d) * d.wheel.n_spokes * d.material.density * 1e-6)
+    return float(springs_volume(geom.spoke, d.wheel.n_spokes) * d.material.density * 1e-6)
 
 
 # ------------------------------------------------------------------------------------------
@@ -583,7 +585,7 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
                 out = await fn(request)
             except Exception as exc:  # noqa: BLE001 - every fault is a message on the page
                 return error_json(exc)
-            return out if isinstance(out, Response) else JSONResponse(_clean(out))
+            return out if isinstance(out, Response) else json_response(out)
         return handler
 
     async def index(request: Request) -> Response:
@@ -793,6 +795,16 @@ def _variable_names() -> list[dict[str, str]]:
     wanted = ("H_RIM", "H_R_M", "H_MID", "H_H_M", "H_HUB", "M_V", "L_R", "PHI", "SLP_R",
               "SLP_H", "R_H", "B")
     return [{"name": a, "field": ALIASES[a]} for a in wanted if a in ALIASES]
+
+
+def json_response(obj: Any) -> Response:
+    """JSON of plain values, fast; a non-finite number or a numpy value anywhere: the
+    careful conversion (null for NaN/inf)."""
+    try:
+        text = json.dumps(obj, allow_nan=False, separators=(",", ":"))
+    except (ValueError, TypeError):
+        text = json.dumps(_clean(obj), allow_nan=False, separators=(",", ":"), default=str)
+    return Response(text, media_type="application/json")
 
 
 def _clean(obj: Any) -> Any:

@@ -209,6 +209,16 @@ async function sendAnalysis(req) {
 }
 
 const TURBO = "Jet";
+const NBANDS = 16;
+const JET = [[0, [0, 0, 131]], [0.125, [0, 60, 170]], [0.375, [5, 255, 255]], [0.625, [255, 255, 0]],
+             [0.875, [250, 0, 0]], [1, [128, 0, 0]]];  // plotly.js's "Jet", for the bands
+function jet(t) {
+  for (let i = 1; i < JET.length; i++) if (t <= JET[i][0]) {
+    const [t0, a] = JET[i - 1], [t1, b] = JET[i], f = (t - t0) / (t1 - t0);
+    return `rgb(${a.map((v, j) => Math.round(v + f * (b[j] - v))).join(",")})`;
+  }
+  return "rgb(128,0,0)";
+}
 
 function wheelTraces(pic, design_stress, opts = {}) {
   const circle = (r, cx = 0, cy = 0) => {
@@ -230,13 +240,30 @@ function wheelTraces(pic, design_stress, opts = {}) {
   traces.push({...und, mode: "lines", name: "undeformed", line: {color: "#b8c0cc", width: 1}, hoverinfo: "skip"});
   const def = join(pic.deformed, false);
   traces.push({...def, mode: "lines", name: "deformed", line: {color: "#333", width: 1}, hoverinfo: "skip"});
-  const sx = [], sy = [], sc = [];
-  pic.deformed.forEach((p, k) => p.forEach((q, j) => { sx.push(q[0]); sy.push(q[1]); sc.push(pic.stress_MPa[k][j]); }));
-  const vmax = Math.max(...sc, design_stress || 0);
-  traces.push({x: sx, y: sy, mode: "markers", name: "stress", showlegend: false,
-    marker: {size: opts.small ? 3 : 4, color: sc, colorscale: TURBO, cmin: 0, cmax: vmax,
-             colorbar: opts.small ? undefined : {title: {text: "MPa"}, len: 0.8, thickness: 12}, showscale: !opts.small},
-    hovertemplate: "%{marker.color:.2f} MPa<extra></extra>"});
+  // springs coloured by stress: each segment (mean of its two stations) in one of NBANDS
+  // colour bands, one line trace per band (a few SVG paths redraw far faster than a marker
+  // per station), and one invisible point that carries the colour bar
+  let vmax = design_stress || 0;
+  pic.stress_MPa.forEach(row => row.forEach(v => { if (v > vmax) vmax = v; }));
+  vmax = vmax || 1;
+  const bands = Array.from({length: NBANDS}, () => ({x: [], y: []}));
+  pic.deformed.forEach((p, k) => {
+    const sig = pic.stress_MPa[k];
+    let cur = -1;
+    for (let j = 0; j + 1 < p.length; j++) {
+      const b = Math.min(NBANDS - 1, Math.floor(0.5 * (sig[j] + sig[j + 1]) / vmax * NBANDS));
+      const B = bands[b];
+      if (b !== cur) { if (cur >= 0) { bands[cur].x.push(null); bands[cur].y.push(null); } B.x.push(p[j][0]); B.y.push(p[j][1]); cur = b; }
+      B.x.push(p[j + 1][0]); B.y.push(p[j + 1][1]);
+    }
+    if (cur >= 0) { bands[cur].x.push(null); bands[cur].y.push(null); }
+  });
+  bands.forEach((B, b) => traces.push({...B, mode: "lines", showlegend: false, hoverinfo: "skip",
+    name: `stress ${fmt(b * vmax / NBANDS, 3)}–${fmt((b + 1) * vmax / NBANDS, 3)} MPa`,
+    line: {color: jet((b + 0.5) / NBANDS), width: opts.small ? 2 : 3}}));
+  traces.push({x: [null], y: [null], mode: "markers", showlegend: false, hoverinfo: "skip",
+    marker: {color: [0], colorscale: TURBO, cmin: 0, cmax: vmax, showscale: !opts.small,
+             colorbar: {title: {text: "MPa"}, len: 0.8, thickness: 12}}});
   const hc = circle(pic.hub_body_radius, pic.hub_center_mm[0], pic.hub_center_mm[1]);
   traces.push({...hc, mode: "lines", name: "hub, displaced", line: {color: "crimson", width: 1, dash: "dash"}, hoverinfo: "skip"});
   const pk = pic.peak_first_angle;
