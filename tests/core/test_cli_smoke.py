@@ -142,6 +142,10 @@ CASES: list[tuple[str, list[str]]] = [
     ("mechanism simulate --gif", ["mechanism", "simulate", M, "--gif", "{tmp}/a.png"]),
     ("mechanism animate OUT suffix", ["mechanism", "animate", M, "{tmp}/a.png"]),
     ("mechanism animate OUT folder", ["mechanism", "animate", M, "{dir}"]),
+    # gui: refused before a server starts (a design outside the folder, a port out of range)
+    ("gui missing", ["gui", "{missing}", "--no-browser"]),
+    ("gui --port range", ["gui", "--port", "70000", "--no-browser"]),
+    ("gui --port text", ["gui", "--port", "x", "--no-browser"]),
     *[(f"mechanism sweep {flag} {v}", ["mechanism", "sweep", M, f"{flag}={v}"])
       for flag, values in {
         "--param": ["stiffness"],

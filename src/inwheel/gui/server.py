@@ -268,7 +268,7 @@ class Runs:
             self.live[path] = rp
         return rp
 
-    def start(self, design: Any, run_name: str, workers: int) -> dict[str, Any]:
+    def start(self, design: Any, run_name: Any, workers: int) -> dict[str, Any]:
         from inwheel.design import save_design
         from inwheel.optimize.problem import problem_from_design
         from inwheel.optimize.runners import check_algorithm
@@ -288,7 +288,7 @@ class Runs:
                            str(workers), "--no-plot", "--quiet"])
         return {"run": path.name, "design_file": toml_path.name}
 
-    def resume(self, run_name: str, budget: int | None, workers: int) -> dict[str, Any]:
+    def resume(self, run_name: Any, budget: int | None, workers: int) -> dict[str, Any]:
         path = safe_path(self.root, run_name, (".db",), "run")
         if not path.is_file():
             raise InputError(f"no run store {path.name} in the working folder", "run")
@@ -299,7 +299,7 @@ class Runs:
         self._spawn(path, args)
         return {"run": path.name}
 
-    def stop(self, run_name: str) -> dict[str, Any]:
+    def stop(self, run_name: Any) -> dict[str, Any]:
         """Ctrl-C for the run (SIGINT): the CLI records the session as interrupted and
         leaves a store that resumes."""
         path = safe_path(self.root, run_name, (".db",), "run")
@@ -329,7 +329,7 @@ class Runs:
                         "size_bytes": p.stat().st_size, "modified": p.stat().st_mtime})
         return out
 
-    def status(self, run_name: str) -> dict[str, Any]:
+    def status(self, run_name: Any) -> dict[str, Any]:
         """The run's history and best design read from its store (read-only; works while
         the run writes), the progress the CLI shows (evaluations, ETA) and its process."""
         from inwheel.optimize.history import RunStore
@@ -685,14 +685,15 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
             raise InputError("give the [optimize] table", "optimize")
         d = d.with_changes(optimize=dict(opt))
         return await run_in_threadpool(runs.start, d, body.get("run"),
-                                       int(body.get("workers") or 1))
+                                       _whole(body.get("workers", 1), "workers"))
 
     async def opt_resume(request: Request) -> Any:
         body = await read_json(request)
         budget = body.get("budget")
         return await run_in_threadpool(runs.resume, body.get("run"),
-                                       None if budget in (None, "") else int(budget),
-                                       int(body.get("workers") or 1))
+                                       None if budget in (None, "") else
+                                       _whole(budget, "budget"),
+                                       _whole(body.get("workers", 1), "workers"))
 
     async def opt_stop(request: Request) -> Any:
         body = await read_json(request)
@@ -786,6 +787,17 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
     app = Starlette(routes=routes, lifespan=lifespan)
     app.state.runs = runs
     return app
+
+
+def _whole(v: Any, field: str) -> int:
+    """A whole number from the page (a count), else a message naming ``field``."""
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        f = math.nan
+    if not math.isfinite(f) or f != int(f) or f < 1:
+        raise InputError(f"must be a whole number of at least 1, got {v!r}", field)
+    return int(f)
 
 
 def _variable_names() -> list[dict[str, str]]:
