@@ -296,7 +296,7 @@ async function drawAnalysis(r, req) {
   await Plotly.react(el, wheelTraces(pic, r.design_stress_MPa), wheelLayout(title, pic, false), PCONF);
   drawResults(r);
   // while dragging, the side plots follow once the wheel is drawn (the wheel first)
-  if (req.live) { clearTimeout(S.sideTimer); S.sideTimer = setTimeout(() => drawSide(r), 120); }
+  if (req.live) { clearTimeout(S.sideTimer); S.sideTimer = setTimeout(() => drawSide(r), 400); }
   else drawSide(r);
 }
 
@@ -495,7 +495,13 @@ async function pollRun() {
   const name = S.run;
   const r = await api("/api/runs/" + encodeURIComponent(name));
   if (name !== S.run) return;
-  if (r.error) { $("#opt-progress").textContent = r.error; return; }
+  if (r.error) {  // e.g. the store is being created this instant: try again a few times
+    $("#opt-progress").textContent = r.error;
+    S.pollErrors = (S.pollErrors || 0) + 1;
+    if (S.pollErrors < 10) S.poll = setTimeout(pollRun, 1000);
+    return;
+  }
+  S.pollErrors = 0;
   S.runStatus = r;
   drawRun(r);
   if (r.running || r.evaluations === 0 && r.exit_code === undefined) S.poll = setTimeout(pollRun, 700);
