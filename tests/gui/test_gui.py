@@ -315,6 +315,27 @@ def test_optimize_view(page: Any, browser: Any, server: dict[str, Any],
                        env=gui_env(), capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and "24 evaluations" in r.stdout, r.stdout + r.stderr
     assert "session 2" in r.stdout
+    # a long resume: while it runs, the CLI cannot write the store (its lock); Stop ends it
+    # as Ctrl-C does, and the CLI resumes it
+    page.fill("#opt-resume-budget", "5000")
+    page.click("#opt-resume")
+    page.wait_for_function(
+        "document.querySelector('#opt-progress').dataset.running === '1' && "
+        "+document.querySelector('#opt-progress').dataset.evaluations > 30", timeout=120_000)
+    cli = [sys.executable, "-m", "inwheel.cli", "optimize", "--resume", str(store), "--quiet",
+           "--no-plot"]
+    r = subprocess.run(cli, env=gui_env(), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "in use" in r.stderr, r.stderr
+    page.click("#opt-stop")
+    page.wait_for_function("document.querySelector('#opt-progress').dataset.running === '0'",
+                           timeout=60_000)
+    assert "interrupted" in page.inner_text("#opt-progress")
+    r = subprocess.run([*cli, "--budget", "40"], env=gui_env(), capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([sys.executable, "-m", "inwheel.cli", "runs", "show", str(store)],
+                       env=gui_env(), capture_output=True, text=True, timeout=120)
+    assert "interrupted" in r.stdout and "session 4" in r.stdout, r.stdout
 
 
 def test_spring_view(page: Any, tmp_path: Path) -> None:
