@@ -143,6 +143,10 @@ def test_slider_reanalyses_and_latency(page: Any, tmp_path: Path) -> None:
     med = statistics.median(lat)
     print(f"\nslider-to-picture latency over {len(lat)} drags at 50 elements per spring: "
           f"median {med:.1f} ms, min {min(lat):.1f}, max {max(lat):.1f} ms")
+    parts = page.evaluate("window.inwheel.timings")
+    print("  of which (median): " + ", ".join(
+        f"{k} {statistics.median(t[k] for t in parts):.1f} ms"
+        for k in ("fetch_ms", "server_ms", "plot_ms")))
     assert len(lat) >= 18
     live = page.evaluate("window.inwheel.last")
     assert live["elements_per_spring"] == 50
