@@ -196,7 +196,8 @@ async function sendAnalysis(req) {
   const next = S.pending; S.pending = null;
   if (r.error) {
     clearErrors();
-    if (!(r.field && fieldError(r.field, r.error))) banner(r.error, true);
+    const text = r.field && r.error.startsWith(r.field + ": ") ? r.error.slice(r.field.length + 2) : r.error;
+    if (!(r.field && fieldError(r.field, text))) banner(r.error, true);
     else banner("");
     $("#status").textContent = "last valid picture kept";
     $("#status").className = "msg err";
