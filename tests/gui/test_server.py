@@ -113,3 +113,19 @@ def test_spring_payload_closed_form() -> None:
     assert "shaped" in shaped
     with pytest.raises(InputError):
         server.spring_payload(raw, "mass")
+
+
+@pytest.mark.slow  # build123d meshes the extruded profile: ~45 s on a loaded 2-core machine
+def test_step_and_stl_exports(tmp_path: Path) -> None:
+    pytest.importorskip("build123d")
+    trimesh = pytest.importorskip("trimesh")
+    d = load_design(EXAMPLES / "handtruck_fixed.toml")
+    data, name = server.export_bytes(d, "step", tmp_path)
+    assert name == "handtruck_fixed.step" and data.startswith(b"ISO-10303-21;")
+    data, name = server.export_bytes(d, "stl", tmp_path)
+    (tmp_path / name).write_bytes(data)
+    mesh = trimesh.load(tmp_path / name)
+    from inwheel.export.profile import build_profile
+
+    # the extruded profile's volume (mm³), as `inwheel export` reports it
+    assert mesh.volume == pytest.approx(build_profile(d).volume, rel=1e-2)
