@@ -49,6 +49,14 @@ def register(sub: Any) -> None:
     p.add_argument("--no-plot", action="store_true", help="do not draw the best design")
     p.add_argument("--design-out", metavar="FILE", help="write the best design (TOML)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--verify", metavar="MODEL",
+                   help="verify the result with this CalculiX model (calculix, "
+                        "calculix-onepiece, calculix-3d, calculix-onepiece-3d, ...) and "
+                        "correct the beam search by what it measures until it confirms the "
+                        "targets (see docs/optimize.md); with --resume: default the stored one")
+    p.add_argument("--verify-budget", type=int, metavar="N",
+                   help="at most N CalculiX runs for --verify, the first included "
+                        "(default 4)")
     p.set_defaults(func=cmd_optimize, field_flags={"path": "--design-out"})  # save_design
 
     r = sub.add_parser("runs", help="inspect optimization run stores",
@@ -181,7 +189,35 @@ def _print_result(res: Any) -> None:
     print()
 
 
-def _finish(res: Any, args: argparse.Namespace, design_path: str | None) -> int:
+def _print_verification(ver: Any) -> None:
+    """The rounds of a verification, one block per round, and how it ended."""
+    from inwheel.optimize.verify import round_line
+
+    print(f"verification by {ver.model} (budget {ver.budget} runs): {len(ver.rounds)} "
+          f"round(s), {ver.search_evaluations} corrected beam evaluations, "
+          f"{_dur(ver.wall_s)} ({_dur(ver.reference_wall_s)} in {ver.model})")
+    for r in ver.rounds:
+        corr = ""
+        if r.status == "ok":
+            corr = (f"; correction K x[{', '.join(f'{v:.4f}' for v in r.stiffness_ratio)}], "
+                    f"S x{r.stress_ratio:.4f}")
+        print(f"  round {r.round}: {round_line(r)}{corr}")
+    print(f"verification: {'CONFIRMED' if ver.confirmed else 'NOT confirmed'}: {ver.reason}")
+    print()
+
+
+def _verify_json(ver: Any) -> dict[str, Any]:
+    """The verification keys of the --json record (``verified_by`` null when not asked)."""
+    if ver is None:
+        return {"verified_by": None, "verification": [], "verification_confirmed": None,
+                "verification_stopped": None}
+    return {"verified_by": ver.model, "verification": ver.to_json(),
+            "verification_confirmed": ver.confirmed, "verification_stopped": ver.reason,
+            "verification_wall_s": ver.wall_s}
+
+
+def _finish(res: Any, args: argparse.Namespace, design_path: str | None,
+            ver: Any = None) -> int:
     from inwheel.commands._present import print_response
     from inwheel.design import save_design
     from inwheel.fileio import write_json
@@ -189,14 +225,26 @@ def _finish(res: Any, args: argparse.Namespace, design_path: str | None) -> int:
 
     _print_result(res)
     best = res.chosen_design()
+    if ver is not None:
+        _print_verification(ver)
+        best = ver.design() or best
     resp = analyze(best)
     print_response(resp)
     if args.design_out:
         save_design(best, args.design_out)
-        print(f"wrote {args.design_out}")
+        if ver is None:
+            print(f"wrote {args.design_out}")
+        elif ver.rounds:
+            state = "confirmed" if ver.confirmed else "NOT confirmed"
+            print(f"wrote {args.design_out} (the design of verification round "
+                  f"{ver.rounds[-1].round}, {state} by {ver.model})")
+        else:
+            print(f"wrote {args.design_out} (the beam search's design; {ver.model} did not "
+                  "run: the beam search did not meet the targets)")
     if args.json:
         rec = resp.to_json()
         rec.update(_run_json(res))
+        rec.update(_verify_json(ver))
         write_json(args.json, rec, "--json")
         print(f"wrote {args.json}")
     plot = args.plot
@@ -253,6 +301,7 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         raise InputError(f"a wall-time budget must be > 0 s, got {args.wall}", "--wall")
     if args.workers < 1:
         raise InputError(f"must be at least 1, got {args.workers}", "--workers")
+    _check_verify_flags(args)
     _check_out(args.json, "--json")
     _check_out(args.plot, "--plot", (".png", ".svg", ".pdf"), "plot file")
     _check_out(args.design_out, "--design-out", (".toml",), "a design file")
@@ -263,6 +312,9 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     bar = ProgressBar(not args.quiet)
 
     if args.resume:
+        model, vbudget = _stored_verify(args)
+        if model is not None:
+            _check_reference_at_start(args.resume, model)
         ex = _executor(args.workers, args.scheduler)
         try:
             res = resume_run(args.resume, evaluations=args.budget, wall_s=args.wall,
@@ -270,12 +322,20 @@ def cmd_optimize(args: argparse.Namespace) -> int:
         finally:
             bar.end()
             ex.close()
-        return _finish(res, args, None)
+        ver = None if model is None else _verify(res, Path(args.resume), model, vbudget, args)
+        return _finish(res, args, None, ver)
 
     design = load_design(args.design)
     # validate everything (algorithm options included) before creating a store, reaching a
     # Dask scheduler or starting workers
     _validate(design, args)
+    if args.verify is not None:
+        from inwheel.optimize.problem import problem_from_design
+        from inwheel.optimize.verify import check_reference
+
+        prob = problem_from_design(design, algorithm=args.algorithm, seed=args.seed,
+                                   check_bounds=False)
+        check_reference(prob, prob.start, args.verify)
     if args.n_spokes is not None:
         return _study(design, args, bar)
     out = Path(args.out) if args.out else _default_out(args.design)
@@ -289,7 +349,101 @@ def cmd_optimize(args: argparse.Namespace) -> int:
     finally:
         bar.end()
         ex.close()
-    return _finish(res, args, args.design)
+    ver = None
+    if args.verify is not None:
+        ver = _verify(res, out, args.verify, args.verify_budget, args)
+    return _finish(res, args, args.design, ver)
+
+
+def _check_verify_flags(args: argparse.Namespace) -> None:
+    """--verify and --verify-budget checked before any work."""
+    from inwheel.optimize.verify import check_model
+
+    if args.verify is not None:
+        check_model(args.verify)
+        if args.n_spokes is not None:
+            raise InputError("--verify verifies one run; run the spring-count study first, "
+                             "then optimize the chosen count with --verify", "--verify")
+    if args.verify_budget is not None:
+        if args.verify_budget < 1:
+            raise InputError(f"must be at least 1 CalculiX run, got {args.verify_budget}",
+                             "--verify-budget")
+        if args.verify is None and not args.resume:
+            raise InputError("--verify-budget needs --verify MODEL", "--verify-budget")
+
+
+def _stored_verify(args: argparse.Namespace) -> tuple[str | None, int | None]:
+    """(model, budget) of a resumed run: the flags, else the verification stored in it."""
+    from inwheel.optimize.history import RunStore
+    from inwheel.optimize.verify import check_model
+
+    with RunStore.open(args.resume, readonly=True) as store:
+        req = store.verify_request()
+        rounds = store.rounds()
+    stored = rounds[0].model if rounds else (req["model"] if req else None)
+    model = args.verify if args.verify is not None else stored
+    if model is None:
+        if args.verify_budget is not None:
+            raise InputError("--verify-budget needs --verify MODEL (this run has no "
+                             "verification)", "--verify-budget")
+        return None, None
+    if stored is not None and model != stored:
+        raise InputError(f"{args.resume}: its verification ran with {stored!r}; give "
+                         f"--verify {stored} to carry it on, or start a new run", "--verify")
+    check_model(model)
+    budget = args.verify_budget
+    if budget is None:
+        budget = int(req["budget"]) if req else None
+    return model, budget
+
+
+def _check_reference_at_start(path: str, model: str) -> None:
+    from inwheel.optimize.history import RunStore
+    from inwheel.optimize.runners import problem_from_store
+    from inwheel.optimize.verify import check_reference
+
+    with RunStore.open(path, readonly=True) as store:
+        prob = problem_from_store(store)
+    check_reference(prob, prob.start, model)
+
+
+def _verify(res: Any, path: Path, model: str, budget: int | None,
+            args: argparse.Namespace) -> Any:
+    """Run (or resume) the verification of ``res`` in its store, progress on stderr."""
+    from inwheel.commands.wheel import ProgressLine
+    from inwheel.optimize.history import RunStore
+    from inwheel.optimize.verify import DEFAULT_BUDGET, verify_run
+
+    line = ProgressLine() if not args.quiet else None
+    bars: dict[int, ProgressBar] = {}     # one bar per corrected search (round)
+
+    def end_bars() -> None:
+        for b in bars.values():
+            b.end()
+        bars.clear()
+
+    def search(k: int, p: Any) -> None:
+        if k not in bars:
+            bars[k] = ProgressBar(not args.quiet, f"verify round {k} search ")
+        bars[k](p)
+
+    def event(e: Any) -> None:
+        end_bars()
+        if line is None:
+            return
+        line(e)
+        if e.stage != "reference":          # a finished line stays; ccx events overwrite
+            line.end()
+            line.live = False
+
+    try:
+        with RunStore.open(path) as store:
+            return verify_run(res, model, budget=budget or DEFAULT_BUDGET, store=store,
+                              progress=event, search_progress=search)
+    finally:
+        end_bars()
+        if line is not None:
+            line.end()
 
 
 def _validate(design: Any, args: argparse.Namespace) -> None:
@@ -375,11 +529,23 @@ def cmd_runs_show(args: argparse.Namespace) -> int:
               f"{s.reason or 'did not end cleanly (killed?)'}")
     print()
     _print_result(res)
+    from inwheel.optimize.verify import load_verification
+
+    ver = load_verification(args.run, prob)
+    if ver is not None:
+        _print_verification(ver)
     if args.design_out:
-        save_design(res.chosen_design(), args.design_out)
-        print(f"wrote {args.design_out}")
+        vd = ver.design() if ver is not None else None
+        if ver is not None and vd is not None:
+            save_design(vd, args.design_out)
+            print(f"wrote {args.design_out} (the design of verification round "
+                  f"{ver.rounds[-1].round}, {'confirmed' if ver.confirmed else 'NOT confirmed'}"
+                  f" by {ver.model})")
+        else:
+            save_design(res.chosen_design(), args.design_out)
+            print(f"wrote {args.design_out}")
     if args.json:
-        write_json(args.json, _run_json(res), "--json")
+        write_json(args.json, {**_run_json(res), **_verify_json(ver)}, "--json")
         print(f"wrote {args.json}")
     if args.plot:
         from inwheel.optimize.plot import history_figure

@@ -8,6 +8,13 @@ Tables:
   point (float64 bytes, exact, for replay) and design values (JSON, readable), cost, status,
   reason, K per angle, max stress, fluctuation, volume, wall time, when.
 - ``sessions``: each start/resume of the run, its end and why it ended.
+- ``verification`` (only once ``inwheel optimize --verify`` has run; created with
+  ``IF NOT EXISTS``, so a store written before it existed opens and gains it on first use):
+  one row per reference (CalculiX) evaluation of :mod:`inwheel.optimize.verify`, committed as
+  it finishes: round, model, the point (u bytes, x JSON) and its design text, the beam's and
+  the reference's K per angle and peak stress, the correction ratios, status, the corrected
+  search that led to it (evaluations, wall time) and the reference's wall time. The request
+  (model, budget) is kept in ``meta`` under ``verify``.
 
 The file is opened in WAL mode with ``synchronous = NORMAL``: a committed evaluation survives
 the process being killed (SIGKILL, Ctrl-C); a power cut may lose the last few. A file that is
@@ -61,6 +68,18 @@ CREATE TABLE sessions (id INTEGER PRIMARY KEY, started_at REAL NOT NULL, ended_a
                        wall_s REAL, reason TEXT, runner TEXT NOT NULL);
 """
 
+# the verification rounds (inwheel.optimize.verify); created on first use, also in a store
+# written before the table existed (the schema number is unchanged: older readers ignore it)
+_VERIFY_DDL = """
+CREATE TABLE IF NOT EXISTS verification (
+    round INTEGER PRIMARY KEY, model TEXT NOT NULL, u BLOB NOT NULL, x TEXT NOT NULL,
+    design_toml TEXT NOT NULL, beam_stiffness TEXT NOT NULL, beam_max_stress REAL,
+    ref_stiffness TEXT NOT NULL, ref_max_stress REAL, stiffness_ratio TEXT NOT NULL,
+    stress_ratio REAL, status TEXT NOT NULL, reason TEXT NOT NULL, confirmed INTEGER NOT NULL,
+    search_evaluations INTEGER NOT NULL, search_wall_s REAL NOT NULL, wall_s REAL NOT NULL,
+    finished_at REAL NOT NULL)
+"""
+
 
 @dataclass(frozen=True)
 class Session:
@@ -70,6 +89,36 @@ class Session:
     wall_s: float | None
     reason: str | None
     runner: str
+
+
+@dataclass(frozen=True)
+class VerificationRound:
+    """One reference evaluation of a verified optimization (:mod:`inwheel.optimize.verify`).
+    ``u``/``x``: the point (unit box / design values); ``design_toml``: the design evaluated;
+    ``beam_*``: the search's beam model at that point (search mesh); ``reference_*``: the
+    named model (``model``); ``stiffness_ratio`` (per angle) and ``stress_ratio``:
+    reference / beam, the correction the next search uses; ``status`` ok or failed (then
+    ``reason``); ``confirmed``: the reference meets the targets; ``search_evaluations`` and
+    ``search_wall_s``: the corrected beam search that proposed this point (0 for round 1,
+    the main run's result); ``wall_s``: the reference solve's wall time."""
+
+    round: int
+    model: str
+    u: np.ndarray
+    x: np.ndarray
+    design_toml: str
+    beam_stiffness_N_per_mm: np.ndarray
+    beam_max_stress_MPa: float
+    reference_stiffness_N_per_mm: np.ndarray
+    reference_max_stress_MPa: float
+    stiffness_ratio: np.ndarray
+    stress_ratio: float
+    status: str
+    reason: str
+    confirmed: bool
+    search_evaluations: int
+    search_wall_s: float
+    wall_s: float
 
 
 def _nan(v: float | None) -> float:
@@ -489,6 +538,92 @@ class RunStore:
                 raise self._damaged(f"{what}: its index or session is not a whole number")
             out.append((int(a), _real(self, what, "finished_at", b), int(c)))
         return out
+
+    # -- verification rounds ------------------------------------------------------------
+    def _has_verification(self) -> bool:
+        return self._con.execute("SELECT 1 FROM sqlite_master WHERE type='table' AND "
+                                 "name='verification'").fetchone() is not None
+
+    def add_round(self, r: VerificationRound) -> None:
+        """Commit one verification round (its own transaction; the table is created if the
+        store has none yet)."""
+        if self.readonly:
+            raise RuntimeError("read-only store")
+        self._con.execute(_VERIFY_DDL)
+        self._con.execute(
+            "INSERT INTO verification VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+            "?, ?)",
+            (r.round, r.model, np.ascontiguousarray(r.u, dtype="<f8").tobytes(),
+             json.dumps([float(v) for v in r.x]), r.design_toml,
+             json.dumps([float(k) for k in r.beam_stiffness_N_per_mm]),
+             _none(r.beam_max_stress_MPa),
+             json.dumps([float(k) for k in r.reference_stiffness_N_per_mm]),
+             _none(r.reference_max_stress_MPa),
+             json.dumps([float(k) for k in r.stiffness_ratio]), _none(r.stress_ratio),
+             r.status, r.reason, int(r.confirmed), int(r.search_evaluations),
+             float(r.search_wall_s), float(r.wall_s), time.time()))
+
+    def rounds(self) -> list[VerificationRound]:
+        """The stored verification rounds in order (none in a store that never verified)."""
+        if not self._has_verification():
+            return []
+        out = []
+        for row in self._query("verification",
+                               "SELECT round, model, u, x, design_toml, beam_stiffness, "
+                               "beam_max_stress, ref_stiffness, ref_max_stress, "
+                               "stiffness_ratio, stress_ratio, status, reason, confirmed, "
+                               "search_evaluations, search_wall_s, wall_s FROM verification "
+                               "ORDER BY round"):
+            (rnd, model, ub, xj, toml, bk, bs, rk, rs, kr, sr, status, reason, conf, n_s,
+             w_s, wall) = row
+            what = f"verification round {_short(rnd)}"
+            if not _is_int(rnd) or not _is_int(n_s) or conf not in (0, 1):
+                raise self._damaged(f"{what}: round, search_evaluations or confirmed is not "
+                                    "a whole number")
+            if not isinstance(ub, bytes) or not ub or len(ub) % 8:
+                raise self._damaged(f"{what}: its point u is not float64 bytes")
+            if status not in ("ok", "failed"):
+                raise self._damaged(f"{what}: its status {_short(status)} is not ok or failed")
+            out.append(VerificationRound(
+                int(rnd), cast(str, _text(self, what, "model", model)),
+                np.frombuffer(ub, dtype="<f8").astype(float),
+                _json_floats(self, what, "x", xj),
+                cast(str, _text(self, what, "design_toml", toml)),
+                _json_floats(self, what, "beam_stiffness", bk),
+                _nan(_real(self, what, "beam_max_stress", bs, none=True)),
+                _json_floats(self, what, "ref_stiffness", rk),
+                _nan(_real(self, what, "ref_max_stress", rs, none=True)),
+                _json_floats(self, what, "stiffness_ratio", kr),
+                _nan(_real(self, what, "stress_ratio", sr, none=True)),
+                status, cast(str, _text(self, what, "reason", reason)), bool(conf), int(n_s),
+                _real(self, what, "search_wall_s", w_s), _real(self, what, "wall_s", wall)))
+        return out
+
+    def verify_request(self) -> dict[str, Any] | None:
+        """The verification asked for this run (``{"model": ..., "budget": ...}``, with
+        ``"stopped"``: why it ended, once it has), or None."""
+        r = self._con.execute("SELECT value FROM meta WHERE key = 'verify'").fetchone()
+        if r is None:
+            return None
+        try:
+            req = json.loads(r[0])
+        except (TypeError, ValueError):
+            raise self._damaged("its verification request is not JSON") from None
+        if not (isinstance(req, dict) and isinstance(req.get("model"), str)
+                and _is_int(req.get("budget"))):
+            raise self._damaged(f"its verification request {_short(r[0])} is not "
+                                "{model, budget}")
+        return req
+
+    def set_verify_request(self, model: str, budget: int, stopped: str | None = None) -> None:
+        """Record the verification asked for (and, once it ends, why it stopped)."""
+        if self.readonly:
+            raise RuntimeError("read-only store")
+        req: dict[str, Any] = {"model": model, "budget": int(budget)}
+        if stopped is not None:
+            req["stopped"] = stopped
+        self._con.execute("INSERT OR REPLACE INTO meta VALUES ('verify', ?)",
+                          (json.dumps(req),))
 
 
 # ------------------------------------------------------------------------------------------
