@@ -328,3 +328,14 @@ def test_cli_verify_with_calculix(tmp_path: Path, capsys: pytest.CaptureFixture[
     cap = capsys.readouterr()
     assert "calculix: mesh" not in cap.err and "verification: CONFIRMED" in cap.out
     assert json.loads(js.read_text())["verification"] == rec["verification"]
+
+
+@pytest.mark.slow
+def test_module_docstring_example(monkeypatch: pytest.MonkeyPatch) -> None:
+    import doctest
+
+    import inwheel.optimize.verify as mod
+
+    monkeypatch.chdir(Path(__file__).resolve().parents[2])
+    res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert res.attempted > 0 and res.failed == 0

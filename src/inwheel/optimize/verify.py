@@ -418,7 +418,8 @@ def load_verification(path: Any, problem: Problem) -> VerifyResult | None:
     elif len(rounds) >= budget:
         reason = f"verification budget spent ({budget} {model} runs)"
     else:
-        reason = "unfinished (resume it with inwheel optimize --resume RUN.db)"
+        reason = ("unfinished (still running, or killed: carry it on with inwheel optimize "
+                  "--resume RUN.db)")
     return VerifyResult(problem, model, budget, tuple(rounds), confirmed, reason)
 
 
