@@ -22,10 +22,10 @@ import pytest
 from opt_helpers import small_design, small_raw, write_design
 
 from inwheel.cli import main
-from inwheel.design import Design, design_from_dict
+from inwheel.design import Design, design_from_dict, dumps_design
 from inwheel.optimize.cost import evaluate, meets_targets
 from inwheel.optimize.history import RunStore
-from inwheel.optimize.runners import RunResult, start_run
+from inwheel.optimize.runners import RunResult, settings_of, start_run
 from inwheel.optimize.verify import (
     VerifyResult,
     calculix_models,
@@ -184,13 +184,15 @@ def test_budget_spent_and_not_run(design: Design, result: RunResult) -> None:
 
 
 def test_killed_verification_resumes_without_rerunning(
-        tmp_path: Path, design: Design, verified: tuple[VerifyResult, int]) -> None:
+        tmp_path: Path, design: Design, result: RunResult,
+        verified: tuple[VerifyResult, int]) -> None:
     """Killed in the reference solve of round 2: round 1 is in the store; the resumed
     verification does not run it again and ends where an uninterrupted one ends."""
     full = verified[0]
     assert len(full.rounds) >= 2
     db = tmp_path / "run.db"
-    res = start_run(design, db)
+    res = result            # the same run, in a store of its own (its search is not redone)
+    RunStore.create(db, dumps_design(design), settings_of(res.problem)).close()
     with RunStore.open(db) as store, pytest.raises(KeyboardInterrupt):
         verify_run(res, PerturbedBeam(stop_at=2), budget=4, store=store)
     with RunStore.open(db, readonly=True) as store:
