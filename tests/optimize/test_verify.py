@@ -282,6 +282,7 @@ def test_cli_json_without_verify(tmp_path: Path, design_file: Path) -> None:
                  "--no-plot", "--json", str(out)]) == 0
     rec = json.loads(out.read_text())
     assert rec["verified_by"] is None and rec["verification"] == []
+    assert rec["verification_confirmed"] is None and rec["verification_wall_s"] is None
     assert "optimization" in rec and rec["evaluations"] == 6     # the existing keys stay
 
 

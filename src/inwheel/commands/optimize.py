@@ -210,7 +210,7 @@ def _verify_json(ver: Any) -> dict[str, Any]:
     """The verification keys of the --json record (``verified_by`` null when not asked)."""
     if ver is None:
         return {"verified_by": None, "verification": [], "verification_confirmed": None,
-                "verification_stopped": None}
+                "verification_stopped": None, "verification_wall_s": None}
     return {"verified_by": ver.model, "verification": ver.to_json(),
             "verification_confirmed": ver.confirmed, "verification_stopped": ver.reason,
             "verification_wall_s": ver.wall_s}
