@@ -228,6 +228,12 @@ def _finish(res: Any, args: argparse.Namespace, design_path: str | None,
     if ver is not None:
         _print_verification(ver)
         best = ver.design() or best
+        if ver.rounds and ver.rounds[-1].status == "ok":
+            last = ver.rounds[-1]
+            print(f"the verified design (round {last.round}) in the beam model; "
+                  f"{ver.model} measured K "
+                  f"[{', '.join(f'{k:.3f}' for k in last.reference_stiffness_N_per_mm)}] N/mm, "
+                  f"S {last.reference_max_stress_MPa:.3f} MPa:")
     resp = analyze(best)
     print_response(resp)
     if args.design_out:
