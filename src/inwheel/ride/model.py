@@ -131,10 +131,13 @@ class Model:
         """A vehicle-frame point relative to the centre of mass (body frame)."""
         return p[0] - self.body.cg_m[0], p[1] - self.body.cg_m[1]
 
-    def contacts(self, xc: float, yc: float, r: float) -> list[tuple[float, float, float]]:
+    def contacts(self, xc: float, yc: float, r: float, vx: float = 0.0
+                 ) -> list[tuple[float, float, float, float]]:
+        """[(δ, nx, ny, road speed along n)]: the road is fixed, except that a point
+        follower's road point moves up its slope as the wheel rolls on."""
         if self.pointwise:
-            return point_contacts(self.road, xc, yc, r)
-        return self._contact.contacts(xc, yc, r)
+            return point_contacts(self.road, xc, yc, r, vx)
+        return [(d, nx, ny, 0.0) for d, nx, ny in self._contact.contacts(xc, yc, r)]
 
     def evaluate(self, t: float, y: FloatArray, out: dict[str, Any] | None = None
                  ) -> FloatArray:
@@ -164,8 +167,8 @@ class Model:
                 cvx, cvy = qd[3 + 2 * k], qd[4 + 2 * k]
             # road on one rim
             fcx = fcy = 0.0
-            for d, nx, ny in self.contacts(cx, cy, w.radius_m):
-                dd = -(nx * cvx + ny * cvy)
+            for d, nx, ny, vr in self.contacts(cx, cy, w.radius_m, cvx):
+                dd = vr - (nx * cvx + ny * cvy)
                 fn = w.contact(d * 1e3) + w.contact_damping_N_s_per_m * dd
                 if fn > 0.0:
                     fcx += fn * nx
@@ -247,7 +250,7 @@ class Model:
                 e += w.count * w.element.potential_J((cp * ux + sp * uy) * 1e3,
                                                      (-sp * ux + cp * uy) * 1e3)
             assert w.contact_energy is not None
-            for d, _, _ in self.contacts(cx, cy, w.radius_m):
+            for d, _, _, _ in self.contacts(cx, cy, w.radius_m):
                 e += w.count * w.contact_energy(d * 1e3)
         if self.hand is not None and not self.vertical:
             h = self.hand

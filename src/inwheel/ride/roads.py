@@ -22,15 +22,16 @@ horizontal to vertical as the wheel climbs, which a point follower cannot do.
 
 ISO 8608:2016 displacement PSD: G_d(n) = G_d(n0) (n/n0)^(−w), n0 = 0.1 cycle/m, w = 2, with
 the class values G_d(n0) = 16, 64, 256, 1024, 4096 × 10⁻⁶ m³ (A … E, the geometric means of
-the classes). The profile is a sum of cosines at n_k = k Δn with amplitudes √(2 G_d(n_k) Δn)
-and uniform random phases (seeded), over the band ``ISO8608_BAND_CYCLES_PER_M``.
+the classes). The profile is a sum of cosines at n_k = k Δn (Δn = 1/length) with amplitudes
+√(2 G_d(n_k) Δn) and uniform random phases (seeded), summed by one inverse FFT, over the band ``ISO8608_BAND_CYCLES_PER_M``.
 """
 
 from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,6 +57,7 @@ class Road:
     y_m: FloatArray
     features_start_m: float
     features_end_m: float
+    exact: Callable[[float], tuple[float, float]] | None = None  # (z, dz/dx), smooth roads
 
     def height_m(self, x: float | FloatArray) -> FloatArray:
         """y at x (the upper side at a vertical face)."""
@@ -98,8 +100,16 @@ def sine(amplitude: float, wavelength: float, length: float, x0: float,
          per_wave: int = 64) -> Road:
     n = max(int(per_wave * length / wavelength), 8)
     x = x0 + np.linspace(0.0, length, n + 1)
-    return _with_flat(x, amplitude * np.sin(2 * math.pi * (x - x0) / wavelength),
+    road = _with_flat(x, amplitude * np.sin(2 * math.pi * (x - x0) / wavelength),
                       f"sine {amplitude * 1e3:.0f} mm / {wavelength:g} m", x0, x0 + length)
+    kw = 2 * math.pi / wavelength
+
+    def exact(xc: float) -> tuple[float, float]:
+        if not x0 <= xc <= x0 + length:
+            return 0.0, 0.0
+        return amplitude * math.sin(kw * (xc - x0)), amplitude * kw * math.cos(kw * (xc - x0))
+
+    return replace(road, exact=exact)
 
 
 def iso8608_psd(road_class: str, n: FloatArray) -> FloatArray:
@@ -116,17 +126,20 @@ def iso8608_heights(road_class: str, length: float, dx: float, seed: int
         raise InputError(f"ISO 8608 class must be one of {', '.join(ISO8608_GD0)}, got "
                          f"{road_class!r}", "road")
     lo, hi = ISO8608_BAND_CYCLES_PER_M
-    hi = min(hi, 0.5 / dx)
+    n_pts = max(int(round(length / dx)), 8)
+    dx = length / n_pts
+    hi = min(hi, 0.5 / dx * (1.0 - 1e-9))
     dn = 1.0 / length
-    nk = np.arange(max(1, math.ceil(lo / dn)), int(hi / dn) + 1) * dn
+    k = np.arange(max(1, math.ceil(lo / dn)), int(hi / dn) + 1)
     rng = np.random.default_rng(seed)
-    amp = np.sqrt(2.0 * iso8608_psd(c, nk) * dn)
-    ph = rng.uniform(0.0, 2.0 * math.pi, nk.size)
-    x = np.arange(0.0, length + 0.5 * dx, dx)
-    h = np.zeros_like(x)
-    for a, k, p in zip(amp, nk, ph, strict=True):  # O(n·m); ~4000 × 2000 for 20 m
-        h += a * np.cos(2.0 * math.pi * k * x + p)
-    return x, h
+    amp = np.sqrt(2.0 * iso8608_psd(c, k * dn) * dn)
+    ph = rng.uniform(0.0, 2.0 * math.pi, k.size)
+    # Σ a_k cos(2π k x / L + φ_k) on the grid x_j = j dx, by one inverse FFT
+    spec = np.zeros(n_pts // 2 + 1, dtype=complex)
+    spec[k] = 0.5 * n_pts * amp * np.exp(1j * ph)
+    h = np.fft.irfft(spec, n_pts)
+    x = np.arange(n_pts + 1) * dx
+    return x, np.append(h, h[0])
 
 
 def iso8608(road_class: str, length: float, x0: float, seed: int = 1,
@@ -252,8 +265,17 @@ class Contact:
         return out
 
 
-def point_contacts(road: Road, xc: float, yc: float, radius: float
-                   ) -> list[tuple[float, float, float]]:
-    """A point follower (verification only): δ = y_road(x) − (y − R), normal vertical."""
-    d = float(road.height_m(xc)) - (yc - radius)
-    return [(d, 0.0, 1.0)] if d > 0 else []
+def point_contacts(road: Road, xc: float, yc: float, radius: float, vx: float = 0.0
+                   ) -> list[tuple[float, float, float, float]]:
+    """A point follower (verification only): δ = z(x) − (y − R), normal vertical, the road
+    point rising at z'(x) ẋ (the road's smooth form where it has one)."""
+    if road.exact is not None:
+        z, slope = road.exact(xc)
+        d = z - (yc - radius)
+        return [(d, 0.0, 1.0, slope * vx)] if d > 0 else []
+    x, y = road.x_m, road.y_m
+    i = min(max(int(np.searchsorted(x, xc)) - 1, 0), x.size - 2)
+    slope = (y[i + 1] - y[i]) / (x[i + 1] - x[i]) if x[i + 1] > x[i] else 0.0
+    z = y[i] + slope * (xc - x[i])
+    d = float(z) - (yc - radius)
+    return [(d, 0.0, 1.0, float(slope) * vx)] if d > 0 else []
