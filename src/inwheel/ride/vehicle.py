@@ -94,8 +94,8 @@ class Settings:
     sample_hz: float = 2000.0
     max_step_s: float = 2e-3
     hub_rotation: HubRotationMode = "free"
-    table_radii: int = 14
-    table_angles: int = 8
+    table_radii: int = 24
+    table_angles: int = 6
 
 
 @dataclass(frozen=True)

@@ -123,7 +123,7 @@ def table_key(design: Design, n_r: int, n_theta: int, hub_rotation: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
-def tabulate(design: Design, *, n_r: int = 10, n_theta: int = 8,
+def tabulate(design: Design, *, n_r: int = 24, n_theta: int = 6,
              hub_rotation: str = "free", r_max_mm: float | None = None,
              cache: bool = True) -> WheelTable:
     """Tabulate the hub–rim force of ``design`` on an (n_r × n_theta) polar grid (one pitch)
@@ -284,10 +284,10 @@ class LinearWheelForce:
 
 
 def interpolation_error(design: Design, table: WheelTable, points: int = 6,
-                        seed: int = 0) -> dict[str, float]:
+                        seed: int = 0, span: float = 0.95) -> dict[str, float]:
     """The table's interpolation error against direct beam solves at ``points`` random
-    off-grid displacements (r in the table's span above its first ring, any θ): the largest
-    |ΔP| / |P| and |Δσ| / σ, and the largest |ΔP| in N."""
+    displacements (r between the table's first ring and ``span`` × r_max, any θ): the
+    largest |ΔP| / |P| and |Δσ| / σ, and the largest |ΔP| in N."""
     from inwheel.solvers.beam import prepare
 
     p = prepare(design, check=False)
@@ -296,7 +296,7 @@ def interpolation_error(design: Design, table: WheelTable, points: int = 6,
     worst_f = worst_s = worst_abs = 0.0
     r1 = float(table.r_mm[1])
     for _ in range(points):
-        r = float(rng.uniform(r1, 0.95 * table.r_max_mm))
+        r = float(rng.uniform(r1, span * table.r_max_mm))
         th = float(rng.uniform(0.0, 2.0 * math.pi))
         ux, uy = r * math.cos(th), r * math.sin(th)
         fx, fy, s = solve_direct(p, ux, uy, table.hub_rotation)
