@@ -77,9 +77,9 @@ def weight(a: FloatArray, fs: float, weighting: str) -> FloatArray:
     a = np.asarray(a, dtype=float)
     n = a.size
     m = 4 * n
-    spec = np.fft.rfft(a, m)
-    f = np.fft.rfftfreq(m, 1.0 / fs)
-    return np.fft.irfft(spec * response(weighting, f), m)[:n]
+    spec: NDArray[np.complex128] = np.fft.rfft(a, m)
+    f = np.asarray(np.fft.rfftfreq(m, 1.0 / fs), dtype=float)
+    return np.asarray(np.fft.irfft(spec * response(weighting, f), m)[:n], dtype=float)
 
 
 def rms(a: FloatArray) -> float:

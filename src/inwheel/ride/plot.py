@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,7 +18,7 @@ COLORS = {"compliant": "C0", "rigid": "C3", "pneumatic": "C2"}
 LABELS = {"compliant": "compliant wheel", "rigid": "rigid wheel", "pneumatic": "pneumatic tyre"}
 
 
-def _mpl():  # type: ignore[no-untyped-def]
+def _mpl() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -99,7 +99,7 @@ def animate_ride(res: RideResult, path: str | Path, fps: int = 25, exaggerate: f
     if m.hand is not None:
         pts.append(m.hand.point_m)
 
-    def frame(j: int) -> list[object]:
+    def frame(j: int) -> list[Any]:
         k = int(idx[j])
         th = h.pitch_rad[k]
         c, s = math.cos(th), math.sin(th)

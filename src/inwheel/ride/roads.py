@@ -23,7 +23,8 @@ horizontal to vertical as the wheel climbs, which a point follower cannot do.
 ISO 8608:2016 displacement PSD: G_d(n) = G_d(n0) (n/n0)^(−w), n0 = 0.1 cycle/m, w = 2, with
 the class values G_d(n0) = 16, 64, 256, 1024, 4096 × 10⁻⁶ m³ (A … E, the geometric means of
 the classes). The profile is a sum of cosines at n_k = k Δn (Δn = 1/length) with amplitudes
-√(2 G_d(n_k) Δn) and uniform random phases (seeded), summed by one inverse FFT, over the band ``ISO8608_BAND_CYCLES_PER_M``.
+√(2 G_d(n_k) Δn) and uniform random phases (seeded), summed by one inverse FFT, over the
+band ``ISO8608_BAND_CYCLES_PER_M``.
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ class Road:
 
     def height_m(self, x: float | FloatArray) -> FloatArray:
         """y at x (the upper side at a vertical face)."""
-        return np.interp(x, self.x_m, self.y_m)
+        return np.asarray(np.interp(x, self.x_m, self.y_m), dtype=float)
 
 
 def _with_flat(x: list[float] | FloatArray, y: list[float] | FloatArray, name: str,
@@ -132,14 +133,14 @@ def iso8608_heights(road_class: str, length: float, dx: float, seed: int
     dn = 1.0 / length
     k = np.arange(max(1, math.ceil(lo / dn)), int(hi / dn) + 1)
     rng = np.random.default_rng(seed)
-    amp = np.sqrt(2.0 * iso8608_psd(c, k * dn) * dn)
+    amp = np.sqrt(2.0 * iso8608_psd(c, np.asarray(k * dn, dtype=float)) * dn)
     ph = rng.uniform(0.0, 2.0 * math.pi, k.size)
     # Σ a_k cos(2π k x / L + φ_k) on the grid x_j = j dx, by one inverse FFT
     spec = np.zeros(n_pts // 2 + 1, dtype=complex)
     spec[k] = 0.5 * n_pts * amp * np.exp(1j * ph)
     h = np.fft.irfft(spec, n_pts)
-    x = np.arange(n_pts + 1) * dx
-    return x, np.append(h, h[0])
+    x = np.arange(n_pts + 1, dtype=float) * dx
+    return x, np.asarray(np.append(h, h[0]), dtype=float)
 
 
 def iso8608(road_class: str, length: float, x0: float, seed: int = 1,

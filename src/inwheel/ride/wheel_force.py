@@ -33,7 +33,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,7 +41,9 @@ from numpy.typing import NDArray
 from inwheel.errors import ConvergenceError, InputError
 
 if TYPE_CHECKING:
+    from inwheel.beam import HubSolution
     from inwheel.design import Design
+    from inwheel.solvers import Prepared
 
 log = logging.getLogger(__name__)
 
@@ -85,20 +87,20 @@ class WheelTable:
         return float(np.mean(self.q_radial_N_per_mm[0]))
 
 
-def _solve_point(prepared: object, theta: float, r: float, locked: bool,
-                 start: object | None) -> object:
+def _solve_point(prepared: Prepared, theta: float, r: float, locked: bool,
+                 start: HubSolution | None) -> HubSolution:
     from inwheel.beam import HubLoad, solve_wheel
 
-    d = prepared.design  # type: ignore[attr-defined]
+    d = prepared.design
     load = HubLoad(theta, (True, True, locked), (r, 0.0, 0.0))
-    return solve_wheel(prepared.model, d.wheel.n_spokes, load,  # type: ignore[attr-defined]
+    return solve_wheel(prepared.model, d.wheel.n_spokes, load,
                        steps=d.solver.steps, max_iterations=d.solver.max_iterations,
                        tolerance=d.solver.tolerance, max_cuts=d.solver.max_cuts,
                        length_scale=d.wheel.rim_radius, load_unit="mm", load_scale=r,
-                       start=start)  # type: ignore[arg-type]
+                       start=start)
 
 
-def solve_direct(prepared: object, ux_mm: float, uy_mm: float,
+def solve_direct(prepared: Prepared, ux_mm: float, uy_mm: float,
                  hub_rotation: str = "free") -> tuple[float, float, float]:
     """One direct beam solve: the hub at (ux, uy) mm (wheel frame) → (Px, Py) N applied to
     the hub and the peak fibre stress (MPa)."""
@@ -106,8 +108,8 @@ def solve_direct(prepared: object, ux_mm: float, uy_mm: float,
 
     r = math.hypot(ux_mm, uy_mm)
     s = _solve_point(prepared, math.atan2(uy_mm, ux_mm), r, hub_rotation == "locked", None)
-    f = s.hub_force  # type: ignore[attr-defined]
-    sig = float(node_stress(prepared.model, s.element_forces).max())  # type: ignore
+    f = s.hub_force
+    sig = float(node_stress(prepared.model, s.element_forces).max())
     return float(f[0]), float(f[1]), sig
 
 
@@ -177,7 +179,7 @@ def tabulate(design: Design, *, n_r: int = 24, n_theta: int = 6,
                              f"{math.degrees(th):.3g}°: the table stops at {radii[last_ok]:.4g}"
                              f" mm ({exc})")
                 break
-            f = np.asarray(s.hub_force[:2], dtype=float)  # type: ignore[attr-defined]
+            f = np.asarray(s.hub_force[:2], dtype=float)
             qr[i, j] = float(f @ er) / r
             qt[i, j] = float(f @ et) / r
             sig[i, j] = float(node_stress(p.model, s.element_forces).max()) if i else 0.0
@@ -210,7 +212,7 @@ class CompliantWheelForce:
     """The interpolated hub–rim force of a :class:`WheelTable` (wheel frame, mm → N)."""
 
     table: WheelTable
-    _splines: tuple[object, object, object] = field(init=False, repr=False)
+    _splines: tuple[Any, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         from scipy.interpolate import RectBivariateSpline
@@ -224,7 +226,7 @@ class CompliantWheelForce:
 
         self._splines = tuple(RectBivariateSpline(t.r_mm, th, pad(a), kx=3, ky=3, s=0)
                               for a in (t.q_radial_N_per_mm, t.q_tangential_N_per_mm,
-                                        t.stress_MPa))  # type: ignore[assignment]
+                                        t.stress_MPa))
 
     def _polar(self, ux: float, uy: float) -> tuple[float, float, float]:
         r = math.hypot(ux, uy)
@@ -239,8 +241,8 @@ class CompliantWheelForce:
         rmax = self.table.r_max_mm
         rr = min(r, rmax)
         sr, st, _ = self._splines
-        qr = float(sr.ev(rr, thp))  # type: ignore[attr-defined]
-        qt = float(st.ev(rr, thp))  # type: ignore[attr-defined]
+        qr = float(sr.ev(rr, thp))
+        qt = float(st.ev(rr, thp))
         pr, pt = qr * r, qt * r
         if r > self.table.gap_mm:
             pr += STOP_STIFFNESS_N_PER_MM * (r - self.table.gap_mm)
@@ -252,7 +254,7 @@ class CompliantWheelForce:
         beyond it, a linear extrapolation)."""
         r, _, thp = self._polar(ux_mm, uy_mm)
         rmax = self.table.r_max_mm
-        v = float(self._splines[2].ev(min(r, rmax), thp))  # type: ignore[attr-defined]
+        v = float(self._splines[2].ev(min(r, rmax), thp))
         return v * (r / rmax) if r > rmax else v
 
     def potential_J(self, ux_mm: float, uy_mm: float, n: int = 64) -> float:
