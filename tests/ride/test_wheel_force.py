@@ -38,16 +38,17 @@ def test_table_spans_the_gap_and_starts_at_the_small_load_stiffness(fixed) -> No
 
 
 def test_interpolation_error_against_direct_solves(fixed) -> None:  # type: ignore[no-untyped-def]
-    # measured on this grid (24 radii, denser near 0, × 6 angles over a pitch): in the ride's
-    # range (r ≤ 0.3 r_max, 20 mm: stresses to about 80 MPa) the force to 0.05 %, the stress
-    # to 1 %; over the whole gap (to 63 mm, where the springs reach 1 GPa) 2 % and 4 %
+    # measured on this grid (24 radii, denser near 0, × 6 angles over a pitch) at 30 random
+    # points: in the ride's range (r ≤ 0.3 r_max, 20 mm: stresses to about 80 MPa) the force
+    # to 8e-7, the stress to 0.8 %; over the whole gap (to 63 mm, where the springs reach
+    # 1 GPa) 0.3 % and 1.1 %
     d, t = fixed
     near = interpolation_error(d, t, points=5, seed=1, span=0.3)
-    assert near["force_rel"] < 5e-4
+    assert near["force_rel"] < 1e-5
     assert near["stress_rel"] < 0.01
     far = interpolation_error(d, t, points=5, seed=2, span=0.95)
-    assert far["force_rel"] < 0.02
-    assert far["stress_rel"] < 0.04
+    assert far["force_rel"] < 0.005
+    assert far["stress_rel"] < 0.015
 
 
 def test_force_is_periodic_over_a_pitch(fixed) -> None:  # type: ignore[no-untyped-def]
