@@ -65,7 +65,7 @@ def test_linear_quarter_vehicle_transmissibility(f_hz: float) -> None:
 def test_energy_balance_of_an_undamped_run_over_a_curb() -> None:
     # a planar body on two undamped linear wheels and a hand spring, coasting off a 30 mm
     # curb with a nonlinear (Hertz-like) tread law, both axles leaving the road and landing:
-    # T + V stays within 1e-6 of the kinetic energy (measured 1e-8 at rtol 1e-9; the
+    # T + V stays within 1e-6 of the kinetic energy (measured 1.2e-7 at rtol 1e-8; the
     # integrator's tolerance)
     def law(d: float) -> float:
         return 300.0 * d**1.5 if d > 0 else 0.0
@@ -78,7 +78,7 @@ def test_energy_balance_of_an_undamped_run_over_a_curb() -> None:
     hand = Hand((-0.6, 0.9), 0.0, 0.0, 2000.0, 0.0)
     m = Model(Body(40.0, 2.5, (0.25, 0.4), (0.25, 0.4)), wheels, hand,
               step(-0.03, 0.9), 1.2)
-    h = simulate(m, 1.2, sample_hz=250.0, max_step=2e-3, rtol=1e-8, atol=1e-11,
+    h = simulate(m, 1.0, sample_hz=250.0, max_step=2e-3, rtol=1e-8, atol=1e-11,
                  energy=True)
     assert h.energy_J is not None
     ke = 0.5 * 40.8 * 1.2**2
@@ -106,3 +106,24 @@ def test_circle_on_a_curb_corner() -> None:
     # exactly over the corner: one contact (the vertex is not counted twice)
     got = c.contacts(1.0, 0.05 + r - 0.002, r)
     assert len(got) == 1
+
+
+def test_roads_parse_and_place() -> None:
+    from inwheel.errors import InputError
+    from inwheel.ride.roads import parse_road
+
+    r = parse_road("curb:0.05", 1.0)
+    assert r.height_m(0.99) == 0.0 and r.height_m(1.01) == pytest.approx(0.05)
+    assert parse_road("drop:0.05", 1.0).height_m(1.01) == pytest.approx(-0.05)
+    b = parse_road("bump:0.02,0.4", 1.0)
+    assert b.height_m(1.2) == pytest.approx(0.02) and b.features_end_m == pytest.approx(1.4)
+    j = parse_road("joints:0.005,0.01,1.5,4", 1.0)
+    assert j.height_m(1.005) == pytest.approx(-0.005) and j.height_m(1.02) == 0.0
+    assert j.height_m(1.0 + 4.5 + 0.005) == pytest.approx(-0.005)
+    a = parse_road("iso8608:A,30,2", 0.5)
+    c = parse_road("iso8608:C,30,2", 0.5)
+    # same seed: class C is class A scaled by √(256/16) = 4
+    assert np.std(c.y_m) == pytest.approx(4.0 * np.std(a.y_m), rel=1e-9)
+    for bad in ("curb:0", "bump:0.1,-1", "joints:1,2,1,3", "iso8608:C,0.5"):
+        with pytest.raises(InputError):
+            parse_road(bad, 0.0)

@@ -65,7 +65,8 @@ class Wheel:
     F(δ_mm) → N, the tread's law; ``contact_damping_N_s_per_m`` per wheel; ``element``: the
     hub–rim force (None: a rigid wheel); ``damping_N_s_per_m`` of the springs (per wheel);
     ``rim_kg`` per wheel (a compliant wheel's rim coordinates carry it); ``hub_kg`` per wheel
-    (on the axle, part of the body); ``contact_energy``: ∫F dδ (J) for energy balances."""
+    (on the axle, part of the body); ``contact_energy``: ∫F dδ (J) for energy balances;
+    ``contact_loss_factor``: the tread's η (its damper is set from it on the static load)."""
 
     name: str
     axle_m: tuple[float, float]
@@ -78,6 +79,7 @@ class Wheel:
     rim_kg: float
     hub_kg: float
     contact_energy: Callable[[float], float] | None = None
+    contact_loss_factor: float = 0.0
 
 
 @dataclass

@@ -122,8 +122,7 @@ def build(vehicle: Vehicle, design: Design, kind: WheelKind, road: Road, speed: 
             mw = pn.mass_kg if pn.mass_kg is not None else wm.hub_kg + rim_kg
             parts.append((mount.count * mw, mount.position_m, 0.0))
         wheels.append(Wheel(mount.name, mount.position_m, mount.count, r_mm * 1e-3, law, 0.0,
-                            elem, 0.0, rim_kg, wm.hub_kg, energy))
-        wheels[-1].eta_contact = eta_c  # type: ignore[attr-defined]
+                            elem, 0.0, rim_kg, wm.hub_kg, energy, eta_c))
     mass = sum(p[0] for p in parts)
     cx = sum(p[0] * p[1][0] for p in parts) / mass
     cy = sum(p[0] * p[1][1] for p in parts) / mass
@@ -149,12 +148,10 @@ def build(vehicle: Vehicle, design: Design, kind: WheelKind, road: Road, speed: 
             k0 = table.stiffness_N_per_mm * 1e3  # type: ignore[union-attr]
             w.damping_N_s_per_m = damping.viscous(loss_spring.eta, k0, m_static)
             kc = _tangent(w.contact, f_static)
-            w.contact_damping_N_s_per_m = damping.viscous(w.eta_contact, kc,  # type: ignore
-                                                          w.rim_kg)
+            w.contact_damping_N_s_per_m = damping.viscous(w.contact_loss_factor, kc, w.rim_kg)
         else:
             kc = _tangent(w.contact, f_static)
-            w.contact_damping_N_s_per_m = damping.viscous(w.eta_contact, kc,  # type: ignore
-                                                          m_static)
+            w.contact_damping_N_s_per_m = damping.viscous(w.contact_loss_factor, kc, m_static)
     return Assembly(m, kind, notes, masses)
 
 
