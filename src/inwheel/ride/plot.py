@@ -82,11 +82,15 @@ def animate_ride(res: RideResult, path: str | Path, fps: int = 25, exaggerate: f
     fig, ax = plt.subplots(figsize=(8, 4.5))
     xr = m.road.x_m
     lo, hi = float(h.x_m.min()) - 1.2, float(h.x_m.max()) + 1.2
-    sel = (xr > lo - 1) & (xr < hi + 1)
-    ax.plot(xr[sel], m.road.y_m[sel], "k-", lw=1.5)
+    sel = (xr > lo) & (xr < hi)
+    # the road in the window: its vertices there and its heights at the window's edges
+    rx = np.concatenate([[lo], xr[sel], [hi]])
+    ry = np.concatenate([m.road.height_m(lo).ravel(), m.road.y_m[sel],
+                         m.road.height_m(hi).ravel()])
+    ax.plot(rx, ry, "k-", lw=1.5)
     ax.set_aspect("equal")
     ax.set_xlim(lo, hi)
-    ax.set_ylim(float(m.road.y_m[sel].min()) - 0.1, float(h.y_m.max()) + 1.0)
+    ax.set_ylim(float(ry.min()) - 0.1, float(h.y_m.max()) + 1.0)
     circles = []
     for w in m.wheels:
         c = plt.Circle((0, 0), w.radius_m, fill=False, color="C0", lw=1.5)
