@@ -164,6 +164,21 @@ CASES: list[tuple[str, list[str]]] = [
         "--plot": ["{tmp}/p.bmp", "{dir}"],
         "--json": ["{dir}"],
     }.items() for v in values],
+    # ride
+    ("ride missing", ["ride", "{missing}", str(EX / "vehicle_handtruck.toml")]),
+    ("ride vehicle missing", ["ride", D, "{missing}"]),
+    ("ride vehicle folder", ["ride", D, "{dir}"]),
+    ("ride vehicle text", ["ride", D, "{text}"]),
+    *[(f"ride {flag} {v}", ["ride", D, str(EX / "vehicle_handtruck.toml"), f"{flag}={v}"])
+      for flag, values in {
+        "--road": ["curb", "curb:nan", "curb:1e300", "bump:0.1,0", "iso8608:Z", "x:1", ""],
+        "--speed": ["nan", "inf", "-1", "0", "1e300", "x"],
+        "--compare": ["wood"],
+        "--sweep": ["speed", "speed=1:2:0", "speed=1:2:1e9", "mass=1:2:3", "speed=nan:1:3"],
+        "--json": ["{dir}", "", "{nofolder}"],
+        "--plot": ["{tmp}/p.bmp", "{dir}", "{nofolder}.png", ""],
+        "--gif": ["{tmp}/a.png", "{dir}", "{nofolder}.gif", ""],
+    }.items() for v in values],
 ]
 
 
