@@ -1,0 +1,60 @@
+"""Requirements: a test list (a manufacturer's, the thesis's) checked on a design with pass,
+fail or "not computed" and a margin per requirement (``docs/requirements.md``).
+
+    >>> from inwheel import load_design
+    >>> from inwheel.requirements import evaluate, requirements_from_dict
+    >>> reqs = requirements_from_dict({
+    ...     "stopper_gap": 12.0,
+    ...     "k": {"kind": "stiffness", "min": 121.5, "max": 148.5},
+    ...     "static": {"kind": "stopper", "load": 5338.0},
+    ...     "side": {"kind": "side_load", "load": 1334.0}})
+    >>> d = load_design("examples/handtruck_revolute.toml").with_mesh(elements=40)
+    >>> for r in evaluate(d, reqs):
+    ...     print(f"{r.name:13s} {r.status:12s} {r.value or 0:7.2f} {r.unit or '-'}")
+    k             fail          150.13 N/mm
+    static        fail           85.47 MPa
+    static/engage fail           85.47 MPa
+    side          not computed    0.00 -
+
+The whole thesis list is ``examples/requirements_handtruck.toml``
+(:func:`load_requirements`).
+
+:mod:`~inwheel.requirements.spec` reads the file (schema only, no solver);
+:mod:`~inwheel.requirements.checks` computes the rows on the beam model
+(:mod:`~inwheel.requirements.probe`, :mod:`~inwheel.requirements.contact`,
+:mod:`~inwheel.requirements.fatigue`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from inwheel.requirements.spec import (
+    Requirement,
+    Requirements,
+    load_requirements,
+    requirements_from_dict,
+)
+
+if TYPE_CHECKING:
+    from inwheel.design import Design
+    from inwheel.requirements.checks import Row
+
+
+def evaluate(design: Design, reqs: Requirements) -> list[Row]:
+    """Every requirement of ``reqs`` on ``design``: the rows of the table."""
+    from inwheel.requirements.checks import evaluate as _evaluate
+
+    return _evaluate(design, reqs)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "Row":
+        from inwheel.requirements.checks import Row
+
+        return Row
+    raise AttributeError(name)
+
+
+__all__ = ["Requirement", "Requirements", "Row", "evaluate", "load_requirements",
+           "requirements_from_dict"]
