@@ -30,6 +30,10 @@ def test_table_spans_the_gap_and_starts_at_the_small_load_stiffness(fixed) -> No
     d, t = fixed
     assert t.r_max_mm == pytest.approx(d.wheel.rim_body - d.wheel.hub_body)  # the free gap
     assert not t.notes
+    # the first contact in the deformed wheel (the requirements work): a spring reaches the
+    # rim body well inside the gap
+    assert t.contact_mm is not None and 5.0 < t.contact_mm < 0.5 * t.r_max_mm
+    assert "rim body" in t.contact_what
     # r = 0 row: the small-displacement stiffness, isotropic for N ≥ 3 springs
     assert max(t.q_radial_N_per_mm[0]) - min(t.q_radial_N_per_mm[0]) < 1e-6
     w = CompliantWheelForce(t)

@@ -95,6 +95,9 @@ def _print(r: Any) -> None:
     print(f"wheel table: {t.r_mm.size} radii to {t.r_max_mm:.4g} mm (gap {t.gap_mm:.4g} mm) × "
           f"{t.theta_rad.size} angles over a pitch, hub {t.hub_rotation}; small-displacement "
           f"stiffness {t.stiffness_N_per_mm:.4g} N/mm")
+    if t.contact_mm is not None:
+        print(f"first contact in the wheel at {t.contact_mm:.4g} mm of travel "
+              f"({t.contact_what})")
     keys = [("peak vertical acceleration", "peak_vertical_acceleration_m_s2", "m/s²"),
             ("peak horizontal acceleration", "peak_horizontal_acceleration_m_s2", "m/s²"),
             ("W_k weighted r.m.s. (vertical)", "weighted_rms_vertical_m_s2", "m/s²"),

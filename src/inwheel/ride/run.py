@@ -230,6 +230,8 @@ class RideResult:
         out["compare"] = {k: r.metrics.to_json() for k, r in self.runs.items()
                           if k != "compliant"}
         out["wheel_table"] = {"r_max_mm": self.table.r_max_mm, "gap_mm": self.table.gap_mm,
+                              "first_contact_mm": self.table.contact_mm,
+                              "first_contact": self.table.contact_what,
                               "radii": int(self.table.r_mm.size),
                               "angles": int(self.table.theta_rad.size),
                               "small_displacement_stiffness_N_per_mm":
@@ -287,6 +289,14 @@ def ride(design: Design, vehicle: Vehicle, road_spec: str, speed: float | None =
             if met.max_travel_mm > table.r_max_mm:
                 notes.append(f"the hub travelled {met.max_travel_mm:.3g} mm, beyond the wheel "
                              f"table ({table.r_max_mm:.3g} mm): extrapolated")
+            if table.contact_mm is not None and met.max_travel_mm > table.contact_mm:
+                h = runs[kind].history
+                beyond = float(np.count_nonzero(np.max(h.travel_mm, axis=1) > table.contact_mm)
+                               / st.sample_hz)
+                notes.append(f"the hub travelled {met.max_travel_mm:.3g} mm, beyond the first "
+                             f"contact in the wheel at {table.contact_mm:.3g} mm "
+                             f"({table.contact_what}) for {beyond:.3g} s: the beam model has "
+                             "no contact, the force and stress beyond it ignore it")
             if met.max_travel_mm > table.gap_mm:
                 notes.append(f"the hub hit the rim (travel {met.max_travel_mm:.3g} mm > gap "
                              f"{table.gap_mm:.3g} mm): the stop carried the load")

@@ -48,7 +48,7 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
-TABLE_VERSION = 1
+TABLE_VERSION = 2
 STOP_STIFFNESS_N_PER_MM = 5000.0  # hub body on rim body (hard polymer on polymer), documented
 PAD = 3  # periodic nodes added on each side in θ
 
@@ -59,7 +59,13 @@ class WheelTable:
     over one pitch [0, 2π/N); ``q_radial_N_per_mm``, ``q_tangential_N_per_mm`` and
     ``stress_MPa`` (nr, nt). ``gap_mm``: the free gap hub body – rim body; ``r_max_mm`` the
     table's last radius. ``hub_rotation``: ``free`` or ``locked`` (the hub's turn relative to
-    the rim). ``wall_s``: the tabulation's time (0 when read from the cache)."""
+    the rim). ``wall_s``: the tabulation's time (0 when read from the cache).
+    ``contact_mm``: the hub travel at the first contact in the deformed wheel (a spring on a
+    neighbour, the hub body or the rim body; :func:`inwheel.requirements.contact.first_contact`,
+    the smaller of the load direction and half a pitch from it), ``contact_what`` what
+    touches; None where nothing touches before the gap. The beam model has no contact:
+    beyond ``contact_mm`` the table's force is that of springs passing through each other
+    or the rim, and a ride that goes there says so."""
 
     design: str
     n_spokes: int
@@ -72,6 +78,8 @@ class WheelTable:
     gap_mm: float
     notes: tuple[str, ...] = ()
     wall_s: float = 0.0
+    contact_mm: float | None = None
+    contact_what: str = ""
 
     @property
     def r_max_mm(self) -> float:
@@ -145,9 +153,11 @@ def tabulate(design: Design, *, n_r: int = 24, n_theta: int = 6,
     if cache and path.exists():
         try:
             z = np.load(path, allow_pickle=False)
+            cm = float(z["contact_mm"])
             return WheelTable(str(z["design"]), int(z["n_spokes"]), str(z["hub_rotation"]),
                               z["r_mm"], z["theta_rad"], z["q_r"], z["q_t"], z["stress"],
-                              float(z["gap_mm"]), tuple(str(n) for n in z["notes"]))
+                              float(z["gap_mm"]), tuple(str(n) for n in z["notes"]),
+                              0.0, cm if math.isfinite(cm) else None, str(z["contact_what"]))
         except (OSError, KeyError, ValueError):
             log.warning("wheel table cache %s unreadable; recomputing", path)
     t0 = time.perf_counter()
@@ -191,8 +201,9 @@ def tabulate(design: Design, *, n_r: int = 24, n_theta: int = 6,
     r_tab = radii[:k].copy()
     r_tab[0] = 0.0
     sig[0] = 0.0
+    contact_mm, what = _first_contact(design, gap)
     table = WheelTable(design.name, n, hub_rotation, r_tab, theta, qr[:k], qt[:k], sig[:k],
-                       gap, tuple(notes), time.perf_counter() - t0)
+                       gap, tuple(notes), time.perf_counter() - t0, contact_mm, what)
     if cache:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -200,11 +211,32 @@ def tabulate(design: Design, *, n_r: int = 24, n_theta: int = 6,
             np.savez(tmp, design=table.design, n_spokes=n, hub_rotation=hub_rotation,
                      r_mm=table.r_mm, theta_rad=theta, q_r=table.q_radial_N_per_mm,
                      q_t=table.q_tangential_N_per_mm, stress=table.stress_MPa, gap_mm=gap,
-                     notes=np.array(table.notes, dtype=str))
+                     notes=np.array(table.notes, dtype=str),
+                     contact_mm=np.nan if contact_mm is None else contact_mm,
+                     contact_what=what)
             os.replace(tmp, path)
         except OSError as exc:  # a read-only home: no cache, same result
             log.warning("wheel table not cached (%s)", exc)
     return table
+
+
+def _first_contact(design: Design, gap: float) -> tuple[float | None, str]:
+    """The first contact in the deformed wheel (requirements work): the smaller travel of
+    the load direction and half a pitch from it."""
+    from inwheel.requirements.contact import first_contact
+    from inwheel.requirements.probe import Probe
+
+    probe = Probe(design)
+    best: tuple[float | None, str] = (None, "")
+    for off in (0.0, 180.0 / design.wheel.n_spokes):
+        try:
+            c = first_contact(probe, off, gap)
+        except ConvergenceError as exc:
+            log.warning("first contact not found at %g°: %s", off, exc)
+            continue
+        if c.travel_mm is not None and (best[0] is None or c.travel_mm < best[0]):
+            best = (float(c.travel_mm), c.what)
+    return best
 
 
 @dataclass
