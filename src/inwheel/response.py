@@ -25,8 +25,13 @@ a force load, mm for a prescribed displacement) are the only exception, and go w
 
 What :func:`make_response` refuses to return (the same for every solver):
 
-- a number that is not finite (NaN, ±inf) anywhere in the result: a
+- a number that is not finite (NaN, ±inf) anywhere in the result (the tread's too): a
   :class:`~inwheel.errors.ConvergenceError` "the result is not finite: …";
+- a stiffness K ≤ 0 at some load angle (:func:`check_stiffness`): the hub stands still or
+  moves against its load, an equilibrium past a buckling or snap-through of the springs; a
+  :class:`~inwheel.errors.ConvergenceError` "the stiffness at load angle … is … N/mm" (exit 1),
+  not a result. (The beam solver first rejects a force-loaded Newton step that lands on such
+  a state and cuts the step, so this is reached only when no step finds the loading path.)
 - a hub travel at the nominal load larger than the free gap between hub body and rim body
   (``wheel.rim_body_radius − wheel.hub_body_radius``): the models have no contact, so the
   stiffness and stresses of a hub that went through the rim mean nothing. A
@@ -318,6 +323,28 @@ def check_finite(where: str, **values: Any) -> None:
             "that the numbers overflow)")
 
 
+def check_stiffness(design: Design, stiffness_N_per_mm: Any, travel_mm: Any) -> None:
+    """Raise :class:`ConvergenceError` when the stiffness at the nominal load is not positive
+    at some load angle: the equilibrium found has the hub standing still or moving against its
+    load, a state past a buckling or snap-through of the springs (or, under a force load,
+    another branch the solver jumped to), not a stiffness of the wheel."""
+    k = np.asarray(stiffness_N_per_mm, dtype=float)
+    bad = np.flatnonzero(~(k > 0))
+    if len(bad) == 0:
+        return
+    i = int(bad[0])
+    ld = design.load
+    unit = "N" if ld.type == "force" else "mm"
+    angle = float(fluctuation_angles(design.wheel.n_spokes, ld.angles)[i]) \
+        if len(k) == ld.angles else 0.0
+    travel = float(np.asarray(travel_mm, dtype=float)[i])
+    raise ConvergenceError(
+        f"the stiffness at load angle +{angle:.4g}° is {float(k[i]):.4g} N/mm (hub travel "
+        f"{travel:.4g} mm under the load {ld.value:g} {unit}): the equilibrium found is past a "
+        "buckling or snap-through of the springs, not a stiffness (stiffer springs or a "
+        "smaller load)")
+
+
 def contact_load(travel_mm: FloatArray, force: FloatArray, gap: float) -> float | None:
     """The load at which the hub travel along the force–travel curve first reaches ``gap``
     (linear interpolation between the curve's points); None when it never does."""
@@ -369,9 +396,15 @@ def make_response(design: Design, geometry: WheelGeometry, solver: str,
     d = design
     check_finite(f"{solver} solver, design {d.name}",
                  **{k: v for k, v in solved.items() if k != "details"})
+    check_stiffness(d, solved["stiffness_N_per_mm"], solved["travel_mm"])
     warnings = check_travel(d, solved["travel_mm"], solved["cross_travel_mm"],
                             solved["curve_travel_mm"], solved["curve_force_N"])
     solved.setdefault("warnings", tuple(warnings))
+    tread = tread_response(d, solved["travel_mm"], solved["curve_travel_mm"],
+                           solved["curve_force_N"])
+    if tread is not None:
+        check_finite(f"{solver} solver, design {d.name}, the tread",
+                     **{f"tread.{k}": v for k, v in vars(tread).items()})
     return WheelResponse(
         design=d.name, solver=solver, hub_rotation=d.load.hub_rotation, clamp=d.joints.clamp,
         joints=(d.joints.rim, d.joints.hub), load_type=d.load.type, load_value=d.load.value,
@@ -381,9 +414,7 @@ def make_response(design: Design, geometry: WheelGeometry, solver: str,
         target_stiffness_N_per_mm=d.load.target_stiffness,
         spring_length_mm=geometry.spoke.length,
         flexible_length_mm=geometry.spoke.flexible_length,
-        tread=tread_response(d, solved["travel_mm"], solved["curve_travel_mm"],
-                             solved["curve_force_N"]),
-        **solved)
+        tread=tread, **solved)
 
 
 def tread_response(design: Design, travel_mm: FloatArray, curve_travel_mm: FloatArray,

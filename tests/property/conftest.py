@@ -15,6 +15,12 @@ from prop_support import CATEGORIES, OUTCOMES
 _JSON: dict[str, Any] = {}
 
 
+@pytest.fixture(scope="module")
+def work(tmp_path_factory: pytest.TempPathFactory, request: pytest.FixtureRequest) -> Path:
+    """A folder for one test module's generated files (rewritten by every example)."""
+    return tmp_path_factory.mktemp(request.module.__name__.rpartition(".")[2])
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _outcome_file(tmp_path_factory: pytest.TempPathFactory) -> Any:
     yield
@@ -42,13 +48,3 @@ def pytest_terminal_summary(terminalreporter: Any) -> None:
                       + f"{sum(row.values()):>9}")
     if "path" in _JSON:
         tr.write_line(f"written to {_JSON['path']}")
-
-
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """The property tests run outside the default suite (``pytest -m slow tests/property``):
-    on this 2-core machine their default profile still took over 5 minutes once every
-    format was covered, which the default suite's 10-minute budget cannot carry."""
-    here = Path(__file__).parent
-    for item in items:
-        if here in Path(str(item.fspath)).parents:
-            item.add_marker(pytest.mark.slow)

@@ -1,6 +1,7 @@
 """Shared machinery of the property tests: strategies drawn from the schema tables
 (:mod:`inwheel.schema`), corruptions of a file field by field, the allowed outcomes and
-their counts.
+their counts, and the helpers every test file shares (example counts, ``@example`` documents,
+the CLI in-process). The ``work`` folder fixture is in ``conftest.py``.
 
 The strategies iterate over a format's declared :class:`~inwheel.schema.Table` entries
 (type, unit, range, choices), so a field added to a table is generated, and broken, without a
@@ -11,10 +12,10 @@ load angles, load steps); the nightly profile uses the same limits.
 from __future__ import annotations
 
 import contextlib
+import copy
 import io
 import math
 import types
-import typing
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ from typing import Any, Literal, Union, get_args, get_origin
 
 import numpy as np
 import tomli_w
+from hypothesis import settings
 from hypothesis import strategies as st
 
 from inwheel import schema
@@ -56,21 +58,43 @@ def record(fmt: str, exc: BaseException | None) -> str:
     return cat
 
 
-def run_lib(fmt: str, fn: Callable[[], Any]) -> tuple[str, Any]:
-    """(category, value) of ``fn()``: only the allowed exceptions are caught (any other, a
-    traceback, fails the test with it)."""
+def outcome(fmt: str, fn: Callable[[], Any], must_reject: bool = False
+            ) -> tuple[str, BaseException | None]:
+    """Run ``fn`` (the library on one generated input of format ``fmt``) and count its outcome:
+    (category, the exception or None). Only InputError (GeometryError) and ConvergenceError are
+    caught, and must be one line; any other exception, a traceback, fails the test with it.
+    ``must_reject``: the input is broken so that the reader must refuse it (an InputError)."""
+    exc: BaseException | None = None
     try:
-        value = fn()
-    except (InputError, ConvergenceError) as exc:
-        _one_line(str(exc))
-        return record(fmt, exc), exc
-    return record(fmt, None), value
+        fn()
+    except (InputError, ConvergenceError) as e:
+        exc = e
+        _one_line(str(e))
+    cat = record(fmt, exc)
+    if must_reject:
+        assert isinstance(exc, InputError), f"accepted a broken input ({fmt}): got {cat}"
+    return cat, exc
 
 
 def _one_line(msg: str) -> None:
     assert msg.strip(), "an error without a message"
     assert "\n" not in msg.strip(), f"an error message of several lines: {msg!r}"
     assert "Traceback" not in msg, msg
+
+
+def scaled(factor: float, least: int = 3) -> int:
+    """The example count of one test: the profile's ``max_examples`` × ``factor`` (at least
+    ``least``): the default profile's budget is spread by each test's cost per example."""
+    return max(least, int(settings.default.max_examples * factor))
+
+
+def with_fields(base: Mapping[str, Any], **changes: Any) -> dict[str, Any]:
+    """A copy of a document with dotted fields set (``spoke__heights__rim`` sets
+    ``spoke.heights.rim``): how the minimal failing examples are written as ``@example``."""
+    doc = copy.deepcopy(dict(base))
+    for k, v in changes.items():
+        set_path(doc, k.replace("__", "."), v)
+    return doc
 
 
 # ------------------------------------------------------------------------------------------
@@ -342,7 +366,3 @@ def write(path: Path, content: str | bytes) -> Path:
     else:
         path.write_bytes(content)
     return path
-
-
-def hints(cls: type) -> dict[str, Any]:
-    return typing.get_type_hints(cls)

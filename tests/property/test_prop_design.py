@@ -14,12 +14,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from prop_support import (
     MUST_REJECT,
     FieldRef,
+    all_finite,
     bad_text,
     cli,
     deep,
@@ -29,16 +29,18 @@ from prop_support import (
     field_value,
     fields_of,
     get_path,
+    outcome,
     past_bound,
-    record,
+    scaled,
     set_path,
+    with_fields,
     write,
     wrong_type,
 )
 
 from inwheel import design as design_mod
 from inwheel.design import HEIGHT_STATIONS, design_to_dict, load_design
-from inwheel.errors import ConvergenceError, InputError
+from inwheel.errors import InputError
 from inwheel.geometry import build_wheel
 from inwheel.materials import library
 from inwheel.response import WheelResponse
@@ -60,12 +62,7 @@ BASES = [_base("handtruck_fixed.toml"), _base("handtruck_revolute.toml")]
 
 
 def _with(base: int, **changes: Any) -> dict[str, Any]:
-    """A base design with dotted fields set (``spoke__heights__rim`` = ``spoke.heights.rim``):
-    the minimal failing examples found by these tests."""
-    doc = copy.deepcopy(BASES[base])
-    for k, v in changes.items():
-        set_path(doc, k.replace("__", "."), v)
-    return doc
+    return with_fields(BASES[base], **changes)
 
 
 @st.composite
@@ -127,8 +124,6 @@ def broken_doc(draw: st.DrawFn) -> tuple[str | bytes, str, bool]:
 # ------------------------------------------------------------------------------------------
 def check_response(r: WheelResponse) -> None:
     """Every number finite; K > 0, stresses >= 0, travel finite."""
-    from prop_support import all_finite
-
     all_finite({k: v for k, v in r.to_json().items() if k != "wall_s"}, "to_json()")
     for name in ("stiffness_N_per_mm", "travel_mm", "max_stress_by_angle_MPa",
                  "deformed_mm", "undeformed_mm"):
@@ -145,41 +140,28 @@ def check_response(r: WheelResponse) -> None:
 
 def check_file(path: Path, fmt: str, must_reject: bool = False) -> str:
     """Run the library and the CLI on one design file; returns the outcome category."""
-    stage = "load"
-    exc: BaseException | None = None
-    try:
+    stage = ["load"]
+
+    def run() -> None:
         d = load_design(path)
-        stage = "geometry"
+        stage[0] = "geometry"
         build_wheel(d)
-        stage = "solve"
+        stage[0] = "solve"
         solver = get_solver("beam")
-        r = solver.solve(solver.prepare(d), curve=False)
-        check_response(r)
-    except (InputError, ConvergenceError) as e:
-        exc = e
-        msg = str(e)
-        assert msg.strip() and "\n" not in msg.strip(), f"not one line: {msg!r}"
-    cat = record(fmt, exc)
+        check_response(solver.solve(solver.prepare(d), curve=False))
+
+    cat, exc = outcome(fmt, run)
     if must_reject:
-        assert stage == "load" and isinstance(exc, InputError), \
-            f"accepted a broken file ({fmt}): got {cat} at {stage}"
+        assert stage[0] == "load" and isinstance(exc, InputError), \
+            f"accepted a broken file ({fmt}): got {cat} at {stage[0]}"
     c = cli(["check", str(path)])
-    assert c.code == (2 if stage in ("load", "geometry") else 0), (c.code, stage, c.err)
+    assert c.code == (2 if stage[0] in ("load", "geometry") else 0), (c.code, stage, c.err)
     a = cli(["analyze", str(path), "--no-curve"])
     assert a.code == exit_code(cat), (a.code, cat, a.err, exc)
     return cat
 
 
-@pytest.fixture(scope="module")
-def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("prop_design")
-
-
-def _scaled(f: float) -> int:
-    return max(5, int(settings.default.max_examples * f))
-
-
-@settings(max_examples=_scaled(2.0))
+@settings(max_examples=scaled(2.0))
 @given(doc=valid_doc())
 # found: a NaN stiffness or an infinite stress reported as a result (fixed: ranges of the
 # section and modulus), a spline ValueError, a Brent's-method ValueError at a tiny pin radius
@@ -192,7 +174,7 @@ def test_valid_fields_give_a_result_or_one_error(doc: dict[str, Any], work: Path
     check_file(write(work / "valid.toml", dumps(doc)), "design valid")
 
 
-@settings(max_examples=_scaled(1.5))
+@settings(max_examples=scaled(1.5))
 @given(case=broken_doc())
 # found: RecursionError tracebacks for nesting 600 deep (the TOML parser) and a table header
 # 1500 deep (schema.flatten)

@@ -32,16 +32,18 @@ from prop_support import (
     fields_of,
     get_path,
     number,
+    outcome,
     past_bound,
-    record,
+    scaled,
     set_path,
+    with_fields,
     write,
     wrong_type,
 )
 
 from inwheel.dynamics import mechanism as mm
 from inwheel.dynamics.statics import hand_stiffness, static_equilibrium
-from inwheel.errors import ConvergenceError, InputError
+from inwheel.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLES = {"mechanism": mm._MECH, "knee": mm._KNEE, "hub": mm._BODY, "rim": mm._BODY,
@@ -122,37 +124,19 @@ def solve(path: Path, load_N: float) -> None:
 
 
 def check_file(path: Path, load_N: float, fmt: str, must_reject: bool = False) -> str:
-    exc: BaseException | None = None
-    try:
-        solve(path, load_N)
-    except (InputError, ConvergenceError) as e:
-        exc = e
-        assert "\n" not in str(e).strip(), str(e)
-    cat = record(fmt, exc)
-    if must_reject:
-        assert isinstance(exc, InputError), f"accepted a broken file ({fmt}): {cat}"
+    cat, exc = outcome(fmt, lambda: solve(path, load_N), must_reject)
     r = cli(["mechanism", "static", str(path), f"--load={load_N!r}"])
     assert r.code == exit_code(cat), (r.code, cat, r.err, exc)
     return cat
 
 
-@pytest.fixture(scope="module")
-def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("prop_mech")
-
-
-def _scaled(f: float) -> int:
-    return max(5, int(settings.default.max_examples * f))
 
 
 def _mech(**changes: Any) -> dict[str, Any]:
-    doc = copy.deepcopy(BASE)
-    for k, v in changes.items():
-        set_path(doc, k.replace("__", "."), v)
-    return doc
+    return with_fields(BASE, **changes)
 
 
-@settings(max_examples=_scaled(0.5))
+@settings(max_examples=scaled(0.5))
 @given(doc=valid_doc(), load=LOADS)
 # found: LinAlgError for a hub radius of 5e-324 m (fixed: lengths > 0.1 mm), a static solve
 # running for more than five minutes with 1000 chains (fixed: at most 12)
@@ -163,7 +147,7 @@ def test_valid_mechanism_files_give_a_result_or_one_error(doc: dict[str, Any], l
     check_file(write(work / "valid.toml", dumps(doc)), load, "mechanism valid")
 
 
-@settings(max_examples=_scaled(1.5))
+@settings(max_examples=scaled(1.5))
 @given(case=broken_doc())
 # found: a RecursionError traceback of the TOML parser for nesting 600 deep
 @example(case=(deep(dumps(BASE), 600)[0], "deep array", False))
@@ -177,8 +161,12 @@ def test_broken_mechanism_files_give_one_error(case: tuple[str | bytes, str, boo
                must_reject=reject)
 
 
-@pytest.mark.xfail(reason="CLI/IO hardening in progress", strict=False)
 def test_non_utf8_file_is_one_error(work: Path) -> None:
-    """A file that is not UTF-8 text (found: a UnicodeDecodeError traceback)."""
-    r = cli(["mechanism", "static", str(write(work / "binary.toml", b"\x80"))])
-    assert r.code == 2
+    """A file that is not UTF-8 text (found: a UnicodeDecodeError traceback): one InputError
+    line naming the file, from the library and the CLI."""
+    path = write(work / "binary.toml", b"\x80")
+    with pytest.raises(InputError, match="UTF-8") as ei:
+        mm.load_mechanism(path)
+    assert "\n" not in str(ei.value)
+    r = cli(["mechanism", "static", str(path)])
+    assert r.code == 2 and "binary.toml" in r.err, r.err

@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from prop_support import (
@@ -26,15 +25,16 @@ from prop_support import (
     exit_code,
     field_value,
     fields_of,
+    outcome,
     past_bound,
-    record,
+    scaled,
+    with_fields,
     write,
     wrong_type,
 )
 from test_prop_design import BASES
 
 from inwheel.design import ALIASES, design_from_dict, load_design
-from inwheel.errors import ConvergenceError, InputError
 from inwheel.optimize.problem import FREE_FIELDS, _field_value
 from inwheel.optimize.runners import start_run
 from inwheel.optimize_spec import OPTIMIZE
@@ -126,8 +126,8 @@ def broken_doc(draw: st.DrawFn) -> tuple[str, str, bool]:
 def check_file(path: Path, work: Path, fmt: str, must_reject: bool = False) -> str:
     store = work / "run.db"
     store.unlink(missing_ok=True)
-    exc: BaseException | None = None
-    try:
+
+    def run() -> None:
         res = start_run(load_design(path), store, evaluations=3)
         assert res.evaluations >= 1
         assert math.isfinite(res.best.cost), res.best
@@ -135,12 +135,8 @@ def check_file(path: Path, work: Path, fmt: str, must_reject: bool = False) -> s
         if res.best.status == "ok":
             b = res.best
             assert np.all(b.stiffness_N_per_mm > 0) and b.max_stress_MPa >= 0, b
-    except (InputError, ConvergenceError) as e:
-        exc = e
-        assert "\n" not in str(e).strip(), str(e)
-    cat = record(fmt, exc)
-    if must_reject:
-        assert isinstance(exc, InputError), f"accepted a broken table ({fmt}): {cat}"
+
+    cat, exc = outcome(fmt, run, must_reject)
     out = work / "cli.db"
     out.unlink(missing_ok=True)
     r = cli(["optimize", str(path), "--out", str(out), "--budget", "3", "--quiet",
@@ -149,22 +145,14 @@ def check_file(path: Path, work: Path, fmt: str, must_reject: bool = False) -> s
     return cat
 
 
-@pytest.fixture(scope="module")
-def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("prop_optimize")
-
-
-def _scaled(f: float) -> int:
-    return max(5, int(settings.default.max_examples * f))
 
 
 def _opt(**table: Any) -> dict[str, Any]:
-    doc = copy.deepcopy(BASES[0])
-    doc["optimize"] = {"variables": {"wheel.hub_radius": [22.0, 22.22]}, **table}
-    return doc
+    return with_fields(BASES[0], optimize={"variables": {"wheel.hub_radius": [22.0, 22.22]},
+                                           **table})
 
 
-@settings(max_examples=_scaled(0.5))
+@settings(max_examples=scaled(0.5))
 @given(doc=valid_doc())
 # found: an infinite cost stored as the best evaluation for a design stress or target
 # stiffness of 5e-324 (fixed: both > 1e-3)
@@ -174,7 +162,7 @@ def test_optimize_tables_give_a_run_or_one_error(doc: dict[str, Any], work: Path
     check_file(write(work / "opt.toml", dumps(doc)), work, "optimize valid")
 
 
-@settings(max_examples=_scaled(0.75))
+@settings(max_examples=scaled(0.75))
 @given(case=broken_doc())
 def test_broken_optimize_tables_give_one_error(case: tuple[str, str, bool],
                                                work: Path) -> None:

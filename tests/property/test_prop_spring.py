@@ -33,8 +33,10 @@ from prop_support import (
     get_path,
     leaves,
     number,
-    record,
+    outcome,
+    scaled,
     set_path,
+    with_fields,
     write,
 )
 
@@ -43,7 +45,7 @@ from inwheel.castigliano import summary
 from inwheel.castigliano.assembly import BodyEnd, analyze_assembly
 from inwheel.castigliano.model import Support
 from inwheel.castigliano.solve import analyze_spring
-from inwheel.errors import ConvergenceError, InputError
+from inwheel.errors import InputError
 from inwheel.materials import library
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -67,10 +69,9 @@ BASES = [_load("spring_cantilever.toml"), _load("poc_nonrotating.toml")]
 
 def _short(**spring: Any) -> dict[str, Any]:
     """The cantilever file with a 1 mm clamped-clamped spring (minimal failing examples)."""
-    doc = copy.deepcopy(BASES[0])
-    doc["spring"] = {"points": [[0.0, 0.0], [0.0, 1.0]], "thickness": 1.0, "width": 1.0,
-                     "start": "clamped", "end": "clamped", **spring}
-    return doc
+    return with_fields(BASES[0], spring={"points": [[0.0, 0.0], [0.0, 1.0]], "thickness": 1.0,
+                                         "width": 1.0, "start": "clamped", "end": "clamped",
+                                         **spring})
 
 
 @st.composite
@@ -205,30 +206,15 @@ def analyze_file(path: Path) -> dict[str, Any]:
 
 
 def check_file(path: Path, fmt: str, must_reject: bool = False) -> str:
-    exc: BaseException | None = None
-    try:
-        analyze_file(path)
-    except (InputError, ConvergenceError) as e:
-        exc = e
-        assert "\n" not in str(e).strip(), str(e)
-    cat = record(fmt, exc)
-    if must_reject:
-        assert isinstance(exc, InputError), f"accepted a broken file ({fmt}): {cat}"
+    cat, exc = outcome(fmt, lambda: analyze_file(path), must_reject)
     r = cli(["spring", str(path)])
     assert r.code == exit_code(cat), (r.code, cat, r.err, exc)
     return cat
 
 
-@pytest.fixture(scope="module")
-def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("prop_spring")
 
 
-def _scaled(f: float) -> int:
-    return max(5, int(settings.default.max_examples * f))
-
-
-@settings(max_examples=_scaled(1.0))
+@settings(max_examples=scaled(1.0))
 @given(doc=valid_doc())
 # found: a NaN peak stress reported as a result and an SVD LinAlgError traceback for a
 # section of 5e-324 mm (fixed: sections > 1e-3 mm)
@@ -239,7 +225,7 @@ def test_valid_spring_files_give_a_result_or_one_error(doc: dict[str, Any],
     check_file(write(work / "valid.toml", dumps(doc)), "spring valid")
 
 
-@settings(max_examples=_scaled(1.5))
+@settings(max_examples=scaled(1.5))
 @given(case=broken_doc())
 # found: a RecursionError traceback of the TOML parser for nesting 600 deep
 @example(case=(deep(dumps(BASES[0]), 600)[0], "deep array", False))
@@ -252,8 +238,12 @@ def test_broken_spring_files_give_one_error(case: tuple[str | bytes, str, bool],
     check_file(write(work / "broken.toml", content), "spring broken", must_reject=reject)
 
 
-@pytest.mark.xfail(reason="CLI/IO hardening in progress", strict=False)
 def test_non_utf8_file_is_one_error(work: Path) -> None:
-    """A file that is not UTF-8 text (found: a UnicodeDecodeError traceback)."""
-    r = cli(["spring", str(write(work / "binary.toml", b"\x80"))])
-    assert r.code == 2
+    """A file that is not UTF-8 text (found: a UnicodeDecodeError traceback): one InputError
+    line naming the file, from the library and the CLI."""
+    path = write(work / "binary.toml", b"\x80")
+    with pytest.raises(InputError, match="UTF-8") as ei:
+        df.load_spring_file(path)
+    assert "\n" not in str(ei.value)
+    r = cli(["spring", str(path)])
+    assert r.code == 2 and "binary.toml" in r.err, r.err

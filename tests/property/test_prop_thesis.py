@@ -10,16 +10,15 @@ the same design), or one InputError line (exit 2).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
-from prop_support import cli, exit_code, record, value_of_type, write
+from prop_support import cli, exit_code, outcome, scaled, value_of_type, write
 from test_prop_design import check_response
 
 from inwheel import design as design_mod
 from inwheel.design import ALIASES, load_design
-from inwheel.errors import ConvergenceError, InputError
 from inwheel.geometry import build_wheel
 from inwheel.solvers import get_solver
 from inwheel.thesis_import import DEFAULTS, design_from_params, read_params
@@ -96,39 +95,33 @@ def broken_text(draw: st.DrawFn) -> tuple[str | bytes, str]:
 
 
 def check_params(path: Path, out: Path, fmt: str, must_reject: bool) -> str:
-    exc: BaseException | None = None
-    d = None
-    try:
+    """The library (read, design, geometry, a small solve) and ``inwheel import`` on one
+    file. ``import`` builds the geometry but solves nothing: an error of the solve stage
+    (a ConvergenceError, or the GeometryError of a hub travelling through the rim) leaves the
+    import a success."""
+    made: list[Any] = []
+
+    def run() -> None:
         d = design_from_params(read_params([path]), name=out.stem)
         build_wheel(d)
+        made.append(d)
         small = d.with_mesh(elements=min(d.mesh.elements, 20)).with_load(angles=1)
         solver = get_solver("beam")
         check_response(solver.solve(solver.prepare(small), curve=False, torsion=False))
-    except (InputError, ConvergenceError) as e:
-        exc = e
-        assert "\n" not in str(e).strip(), str(e)
-    cat = record(fmt, exc)
-    if must_reject:
-        assert isinstance(exc, InputError), f"accepted a broken file ({fmt}): {cat}"
+
+    cat, exc = outcome(fmt, run, must_reject)
     out.unlink(missing_ok=True)
     r = cli(["import", str(path), "--out", str(out)])
-    want = 0 if cat in ("result", "ConvergenceError") else exit_code(cat)
+    want = 0 if made else exit_code(cat)
     assert r.code == want, (r.code, cat, r.err, exc)
     if r.code == 0:
-        assert d is not None and load_design(out) == d  # the written file reads back
+        assert made and load_design(out) == made[0]  # the written file reads back
     return cat
 
 
-@pytest.fixture(scope="module")
-def work(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("prop_thesis")
 
 
-def _scaled(f: float) -> int:
-    return max(5, int(settings.default.max_examples * f))
-
-
-@settings(max_examples=_scaled(1.0))
+@settings(max_examples=scaled(1.0))
 @given(text=params_text())
 # found: K = NaN reported as a result for FRC = 5e-324 (fixed: loads at least 1e-6 N)
 @example(text="N_SPK=3\nS_R=5e-324\nfrc=5e-324,\n")
@@ -137,7 +130,7 @@ def test_thesis_files_give_a_design_or_one_error(text: str, work: Path) -> None:
                  False)
 
 
-@settings(max_examples=_scaled(1.0))
+@settings(max_examples=scaled(1.0))
 @given(case=broken_text())
 def test_broken_thesis_files_give_one_error(case: tuple[str | bytes, str], work: Path) -> None:
     content, kind = case

@@ -96,6 +96,12 @@ def _rot3(angle: float) -> FloatArray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def _with_load(z: FloatArray, z_force: FloatArray, loaded: NDArray[np.bool_]) -> bool:
+    """Whether the hub moves with its load: in every ``loaded`` component (a nonzero force or
+    moment, load frame) displacement and force have the same sign."""
+    return all(float(z[i]) * float(z_force[i]) > 0.0 for i in range(3) if loaded[i])
+
+
 def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 1,
                 max_iterations: int = 30, tolerance: float = 1e-9, max_cuts: int = 12,
                 length_scale: float | None = None, load_unit: str = "",
@@ -109,8 +115,9 @@ def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 
     increment grow after quickly converged steps (off for evenly spaced curve points).
     ``start``: a converged solution of the same model (e.g. the previous wheel angle under the
     same load) to start Newton from at the full load — the path of a loaded wheel that rolls
-    on. If Newton does not converge from there, the solve restarts from the unloaded state
-    with ordinary load stepping.
+    on. If Newton does not converge from there, or converges to an equilibrium with the hub
+    moving against its load (another branch: the springs snapped through), the solve restarts
+    from the unloaded state with ordinary load stepping.
     """
     n = model.n_elements
     m = model.n_dofs
@@ -122,6 +129,7 @@ def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 
     pres = np.array(load.prescribed)
     free = ~pres
     vals = np.array(load.values, dtype=float)
+    loaded = free & (vals != 0.0)  # force/moment components: the hub must move with them
     spring = model.spring
     state = kernels.make_state(nk, n)
     work = kernels.make_work(nk, n, m, max_iterations)
@@ -152,6 +160,13 @@ def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 
         H[...] = start.hub
         ok, hist = newton(1.0)
         total_it += len(hist) - 1
+        if ok and not _with_load(Q.T @ H, Q.T @ hub_int, loaded):
+            # an equilibrium with the hub moving against its load: Newton jumped from the
+            # previous angle's state onto another branch (springs snapped through), not the
+            # loading path of this angle
+            ok = False
+            log.info("warm start reached an equilibrium against the load; solving from the "
+                     "unloaded state")
         if ok:
             lam = 1.0
             records.append(StepRecord(1.0, len(hist) - 1, tuple(hist)))
@@ -167,6 +182,12 @@ def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 
         saved = (d.copy(), phi_r.copy(), phi_h.copy(), H.copy())
         ok, hist = newton(trial)
         total_it += len(hist) - 1
+        if ok and not _with_load(Q.T @ H, Q.T @ hub_int, loaded):
+            # Newton jumped to an equilibrium against the load (springs snapped through to
+            # another branch), not the next point of the loading path: a smaller step
+            ok = False
+            log.info("load factor %.4g: an equilibrium with the hub moving against the load",
+                     trial)
         if ok:
             lam = trial
             records.append(StepRecord(lam, len(hist) - 1, tuple(hist)))

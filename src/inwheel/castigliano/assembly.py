@@ -9,6 +9,11 @@ equilibrium, the 6 × 6 stiffness of the two ends, K6 = Gᵀ K_BB G with G = [�
 end's translation (and rotation if clamped) follows the body's motion (U_x, U_y, Θ) about the
 reference point. Parallel members add: K = Σ Φᵢᵀ K6ᵢ Φᵢ.
 
+A flexibility C_BB or a body stiffness K that is not positive definite (after scaling to a
+unit diagonal) cannot be a spring's: it is round-off of a near-singular spring, and would give
+a negative compliance. It is refused with a :class:`~inwheel.errors.ConvergenceError` (exit 1)
+instead of reported; a K singular within round-off is a mechanism (no compliance, a warning).
+
 Order of the body's coordinates everywhere: (x, y, rotation); stiffness units N/mm (force per
 translation), N/rad and N·mm/rad.
 """
@@ -25,7 +30,7 @@ from numpy.typing import NDArray
 from inwheel.castigliano.energy import converged_flexibility
 from inwheel.castigliano.model import EnergyTerms, SpringDef, Support, build_geometry
 from inwheel.castigliano.solve import StressProfile, rigid_modes, stress_profile
-from inwheel.errors import InputError
+from inwheel.errors import ConvergenceError, InputError
 
 log = logging.getLogger(__name__)
 
@@ -140,6 +145,14 @@ def end_stiffness(spring: SpringDef, terms: EnergyTerms) -> FloatArray:
             f"spring {spring.name!r} is rigid in some direction with energy terms "
             f"{terms.label} (a straight spring is inextensible without the axial term); set "
             "analysis.axial = true", f"{spring.name}.points")
+    lo = float(np.linalg.eigvalsh(0.5 * (C + C.T) / np.outer(d, d)).min())
+    if lo <= 0.0:
+        raise ConvergenceError(
+            f"spring {spring.name!r}: its end flexibility is not positive definite (smallest "
+            f"eigenvalue {lo:.3g} of the 3x3 matrix scaled to a unit diagonal): the energy "
+            "integrals lost their precision for this near-singular spring (nearly rigid in some "
+            "direction, or sections and lengths of very different size), so its compliance "
+            "would come out negative; not a result")
     KBB = np.linalg.inv(C)
     T = rigid_modes(pxy[1:2], pxy[0])  # (3, 3) rigid motion of A carried to B
     G = np.hstack([-T, np.eye(3)])
@@ -191,6 +204,15 @@ def analyze_assembly(assembly: Assembly, terms: EnergyTerms | None = None) -> As
     K = 0.5 * (K + K.T)
     d = np.sqrt(np.abs(np.diag(K)))
     singular = bool(np.any(d == 0) or np.linalg.cond(K / np.outer(d, d)) > 1e12)
+    if not singular:
+        lo = float(np.linalg.eigvalsh(K / np.outer(d, d)).min())
+        if lo <= 0.0:
+            raise ConvergenceError(
+                f"{assembly.name}: the body's stiffness on its springs is not positive definite "
+                f"(smallest eigenvalue {lo:.3g} of K scaled to a unit diagonal): the body is a "
+                "mechanism, or nearly, in some direction and round-off makes its compliance "
+                "negative; not a result (add a spring or a clamped joint that holds that "
+                "motion)")
     C = None if singular else np.asarray(np.linalg.inv(K), dtype=float)
     if singular:
         log.warning("%s: the body is a mechanism on its springs (K singular)", assembly.name)

@@ -74,6 +74,9 @@ RIM_RING_RADIUS = 0.26  # m, radius of gyration of that ring
 #: steeply with the count (36 chains: about 1000 times slower per simulated second than 3)
 MAX_CHAINS = 12
 
+#: the heaviest part (hub, rim, arm link) accepted, kg: a wheel's parts weigh grams to kilograms
+MAX_PART_MASS = 1000.0
+
 
 def _bar(length: float) -> tuple[float, float]:
     """Mass (kg) and in-plane inertia about the CoM (kg·m²) of an aluminium arm bar."""
@@ -249,7 +252,9 @@ _KNEE = schema.Table(Mechanism, {
                              scale=math.pi / 180.0),
 }, only=True)
 _BODY = schema.Table(Body, {
-    "mass": Field("kg", ge=0, le=1e6, key="mass_kg"),
+    # at most a tonne per part: a wheel's hub, rim or link (1e6 kg made the static solve,
+    # one load step per 10 N of weight, run for minutes)
+    "mass": Field("kg", ge=0, le=MAX_PART_MASS, key="mass_kg"),
     "inertia": Field("kg·m²", ge=0, le=1e6, key="inertia_kgm2"),
     "com_fraction": Field(ge=0, le=1),
 })

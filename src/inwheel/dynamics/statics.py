@@ -32,6 +32,8 @@ log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 HubRotation = Literal["free", "locked"]
+#: the most load increments of a static solve by default (one per 10 N up to 5 kN)
+MAX_STEPS = 500
 
 
 @dataclass(frozen=True)
@@ -130,7 +132,8 @@ def static_equilibrium(mech: Mechanism, load: tuple[float, float] = (0.0, 0.0), 
                        tol: float = 1e-10, max_iter: int = 50) -> StaticSolution:
     """Static equilibrium under hub force ``load`` = (fx, fy) N (fy < 0 is down).
 
-    Load stepping in ``steps`` increments (default: one per 10 N, at least 1); Newton per
+    Load stepping in ``steps`` increments (default: one per 10 N of load and weight, at least
+    1 and at most :data:`MAX_STEPS`, growing while Newton converges); Newton per
     step; a failed step is halved up to 6 times before :class:`ConvergenceError`.
     """
     if hub_rotation not in ("free", "locked"):
@@ -139,8 +142,8 @@ def static_equilibrium(mech: Mechanism, load: tuple[float, float] = (0.0, 0.0), 
     st = _Statics(eq, hub_rotation)
     fx, fy = float(load[0]), float(load[1])
     fmag = math.hypot(fx, fy) + mech.gravity * mech.total_mass()
-    if steps is None:
-        steps = max(1, int(math.ceil(fmag / 10.0)))
+    if steps is None:  # at most MAX_STEPS: a heavy part or a large load must not take minutes
+        steps = min(MAX_STEPS, max(1, int(math.ceil(fmag / 10.0))))
     q = eq.assemble()
     lam = np.zeros(st.m)
     s_done, ds = 0.0, 1.0 / steps

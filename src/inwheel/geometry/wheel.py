@@ -79,12 +79,15 @@ def _outline_overlap(spoke: Spoke) -> float | None:
     return float(s[i[hit][0]]) if np.any(hit) else None
 
 
-def _polyline_distance(points: FloatArray, poly: FloatArray
-                       ) -> tuple[FloatArray, NDArray[np.intp]]:
+def _polyline_distance(points: FloatArray, poly: FloatArray, bound: float = math.inf
+                       ) -> tuple[FloatArray, NDArray[np.intp], NDArray[np.bool_]]:
     """Distance from each point to the closed polygon ``poly`` (exact point-to-segment on the
-    two edges beside the nearest vertex), and that nearest vertex."""
-    _, k = cKDTree(poly).query(points)
+    two edges beside the nearest vertex), that nearest vertex, and whether it was found: only
+    points with a vertex within ``bound`` are resolved (the others get ``inf`` and vertex 0)."""
+    dk, k = cKDTree(poly).query(points, distance_upper_bound=bound)
     n = len(poly)
+    found = np.isfinite(dk)
+    k = np.where(found, k, 0)
     best = np.full(len(points), np.inf)
     for a_idx, b_idx in ((k, (k + 1) % n), ((k - 1) % n, k)):
         a, b = poly[a_idx], poly[b_idx]
@@ -92,7 +95,26 @@ def _polyline_distance(points: FloatArray, poly: FloatArray
         t = np.clip(np.einsum("ij,ij->i", points - a, ab)
                     / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
         best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * ab), axis=1))
-    return best, k
+    return np.where(found, best, np.inf), k, found
+
+
+def _clearance(points: FloatArray, poly: FloatArray, counts: NDArray[np.bool_]) -> float:
+    """The smallest :func:`_polyline_distance` of ``points`` whose nearest vertex of ``poly``
+    ``counts`` (inf when none does). The nearest-vertex search is bounded (a k-d tree search
+    for points far from a long, thin outline visits most of it: 40 s for an 8 m spring): a
+    bound from a coarse sample, widened until the points left out cannot be nearer — a point
+    whose nearest vertex is beyond the bound is at least bound − (longest edge)/2 away."""
+    half = 0.5 * float(np.max(np.linalg.norm(np.roll(poly, -1, axis=0) - poly, axis=1)))
+    sub_p = points[:: max(1, len(points) // 400)]
+    sub_v = poly[:: max(1, len(poly) // 400)]
+    bound = float(cKDTree(sub_v).query(sub_p)[0].min()) + 4.0 * half
+    while True:
+        dist, k, found = _polyline_distance(points, poly, bound)
+        d = dist[found & counts[k]]
+        m = float(d.min()) if len(d) else math.inf
+        if m <= bound - half or np.all(found):
+            return m
+        bound = 4.0 * bound + half if bound < 1e12 else math.inf
 
 
 def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
@@ -148,10 +170,8 @@ def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
         ro = np.hypot(other[:, 0], other[:, 1])
         o_free = other[(ro > w.hub_body + 1e-9) & (ro < w.rim_body - 1e-9)]
         if len(o_free) and np.any(in_free):
-            dist, kk = _polyline_distance(o_free, poly)
             # only distances to the part of this spring in the free annulus count
-            dist = dist[in_free[kk]]
-            clearance = float(dist.min()) if len(dist) else math.inf
+            clearance = _clearance(o_free, poly, in_free)
             # crossing outlines put a 0.1 mm-spaced sample within 0.05 mm of the other
             # outline; only a gap that small needs the inside test
             if check and clearance < 0.1:

@@ -11,6 +11,10 @@ instead.
 Options (``[optimize.options]``): ``sigma0`` (initial step in the unit box, default 0.25),
 ``popsize`` (default cma's 4 + 3 ln n), ``restarts`` (default 9), ``tolfun`` (default 1e-9),
 ``tolx`` (default 1e-7).
+
+One free variable: ``cma`` needs at least two dimensions (in one it fails inside its bound
+handling, "not yet initialized (dimension needed)"), so a one-variable problem runs with a
+second, idle coordinate that the cost never sees (the points asked are the first column).
 """
 
 from __future__ import annotations
@@ -52,6 +56,7 @@ class CMAES(Algorithm):
         self.tolfun = self._option("tolfun", 1e-9, lo=0.0)
         self.tolx = self._option("tolx", 1e-7, lo=0.0)
         self.restarts = 0
+        self._dim = max(self.n, 2)  # cma needs >= 2 dimensions: one idle coordinate for n = 1
         self._stopped: str | None = None
         try:
             self._es = self._new(self.start, self.popsize0)
@@ -69,7 +74,7 @@ class CMAES(Algorithm):
                 "randn": self._randn, "verbose": -9, "verb_disp": 0, "verb_log": 0,
                 "tolfun": self.tolfun, "tolx": self.tolx, "CMA_diagonal": False}
         # x0 strictly inside: the bound transform is flat at the bounds
-        x0 = np.clip(x0, 0.02, 0.98)
+        x0 = np.clip(np.concatenate([x0, np.full(self._dim - len(x0), 0.5)]), 0.02, 0.98)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             return cma.CMAEvolutionStrategy(list(x0), self.sigma0, opts)
@@ -79,7 +84,7 @@ class CMAES(Algorithm):
             warnings.simplefilter("ignore")
             xs = self._es.ask()
         self._asked = xs
-        return np.clip(np.array(xs, dtype=float), 0.0, 1.0)
+        return np.clip(np.array(xs, dtype=float)[:, : self.n], 0.0, 1.0)
 
     def tell(self, points: FloatArray, costs: FloatArray) -> None:
         if self._asked is None:

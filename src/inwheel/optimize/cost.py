@@ -17,10 +17,11 @@ with f = S/S_d (stress), spring volume / the start design's (mass), or the fluct
 percent (fluctuation). ρ (``penalty_weight``, default 100) is large enough that a 1 %
 violation outweighs any gain in f the box offers in practice.
 
-Invalid or failed evaluations (geometry rejected, Newton not converged, non-finite result)
-are recorded with their reason and cost ``penalty · (1 + d²)``, d the unit-box distance from
-the start design: worse than any sensible design, and still pointing back towards the valid
-region so that CMA-ES and annealing are not left on a flat plateau.
+Invalid or failed evaluations (geometry rejected, Newton not converged, non-finite result,
+a cost that is not finite, e.g. overflowing its squares) are recorded with their reason and
+cost ``penalty · (1 + d²)``, d the unit-box distance from the start design: worse than any
+sensible design, and still pointing back towards the valid region so that CMA-ES and
+annealing are not left on a flat plateau.
 """
 
 from __future__ import annotations
@@ -155,6 +156,15 @@ def evaluate(problem: Problem, u: FloatArray, index: int = -1) -> Evaluation:
         return bad("failed", f"non-physical result (K = {K.tolist()}, S = {S})")
     volume = springs_volume(prepared.geometry.spoke, design.wheel.n_spokes)
     fl = float(resp.fluctuation)
-    c = objective_cost(K, S, fl, volume, spec)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        try:
+            c = float(objective_cost(K, S, fl, volume, spec))
+        except (ArithmeticError, ValueError) as exc:  # math.log of a non-finite ratio
+            c, why = math.nan, f" ({type(exc).__name__}: {exc})"
+        else:
+            why = ""
+    if not math.isfinite(c):  # never a NaN or inf cost in the store: a failed evaluation
+        return bad("failed", f"the cost is not finite ({c}{why}; K = {K.tolist()} N/mm, "
+                             f"S = {S:g} MPa, volume = {volume:g} mm3, fluctuation = {fl:g})")
     return Evaluation(index, u, x, c, "ok", "", K, S, fl, volume,
                       time.perf_counter() - t0, meets_targets(K, S, spec))
