@@ -92,6 +92,19 @@ def test_clearance_of_a_long_spring_is_fast() -> None:
     assert 0.1 < g.clearance_mm < 1e4
 
 
+def test_touching_long_springs_are_refused_fast() -> None:
+    """40 springs of a 20 m wheel cross their neighbours: the inside test of all 200,000
+    outline samples against a 50,000-vertex polygon took 189 s; only samples near the outline
+    are tested now."""
+    from inwheel.errors import GeometryError
+
+    d = design_from_params({"R_R": 10000.0, "N_SPK": 40}, name="crowded")
+    t0 = time.perf_counter()
+    with pytest.raises(GeometryError, match="outlines touch"):
+        build_wheel(d)
+    assert time.perf_counter() - t0 < 30.0  # 189 s before, 7 s now on two loaded cores
+
+
 @pytest.mark.parametrize("params", [{}, {"N_SPK": 12, "M_V": 40.0}, {"R_R": 400.0},
                                     {"N_SPK": 3, "R_R": 150.0}])
 def test_bounded_clearance_equals_the_full_search(params: dict[str, float]) -> None:

@@ -177,7 +177,13 @@ def build_wheel(design: Design, check: bool = True) -> WheelGeometry:
             if check and clearance < 0.1:
                 from matplotlib.path import Path as MplPath
 
-                if np.any(MplPath(poly).contains_points(o_free)):
+                # only points near this outline can be inside it (within a section height
+                # and an edge of a vertex): the inside test of all of them took minutes for
+                # long springs (O(points x vertices))
+                reach = float(np.max(spoke.height_at(s))) + float(np.max(np.linalg.norm(
+                    np.diff(poly, axis=0, append=poly[:1]), axis=1)))
+                near = _polyline_distance(o_free, poly, reach)[2]
+                if np.any(MplPath(poly).contains_points(o_free[near])):
                     clearance = 0.0
         if check and clearance < w.min_clearance:
             raise GeometryError(
