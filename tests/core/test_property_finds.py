@@ -196,3 +196,51 @@ def test_assembly_stiffness_not_positive_definite_is_refused(
     code = main(["spring", str(path)])
     err = capsys.readouterr().err
     assert code == 1 and err.count("\n") == 1 and "not positive definite" in err, (code, err)
+
+
+# ------------------------------------------------------------------------------------------
+# the second nightly run: spring files
+def _spring_file(tmp_path: Path, spring: dict[str, object],
+                 analysis: dict[str, object]) -> Path:
+    doc = {"name": "found", "material": {"name": "delrin-100"}, "analysis": analysis,
+           "spring": spring}
+    path = tmp_path / "spring.toml"
+    path.write_text(tomli_w.dumps(doc), "utf-8")
+    return path
+
+
+def test_spring_with_a_cusp_is_one_convergence_error(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The end on top of the start (2.35e-123 mm away): the centerline has a cusp, the
+    flexibility integrals are NaN; this was an SVD LinAlgError traceback."""
+    from inwheel.castigliano import design_file as df
+    from inwheel.castigliano.solve import analyze_spring
+    from inwheel.cli import main
+
+    path = _spring_file(tmp_path, {"points": [[0.0, 0.0], [0.0, 1.0],
+                                              [2.350319503220212e-123, 0.0]],
+                                   "thickness": 1.0, "width": 1.0, "start": "clamped",
+                                   "end": "clamped"}, {"axial": False, "shear": False})
+    f = df.load_spring_file(path)
+    assert f.spring is not None
+    with pytest.raises(ConvergenceError, match="not finite"):
+        analyze_spring(f.spring, f.terms)
+    code = main(["spring", str(path)])
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1 and "not finite" in err, (code, err)
+
+
+def test_shear_coefficient_is_bounded(tmp_path: Path) -> None:
+    """κ = 5e-324 gave a NaN compliance reported as a result; κ >= 0.01 now."""
+    from inwheel.castigliano import design_file as df
+
+    spring = {"points": [[0.0, 0.0], [50.0, 0.0], [100.0, 0.0]], "thickness": 3.0,
+              "width": 10.0, "start": "clamped", "end": "free",
+              "loads": [{"at": "end", "force": [0.0, -1.0]}]}
+    with pytest.raises(InputError, match=r"\[0.01, 1\]") as ei:
+        df.load_spring_file(_spring_file(tmp_path, spring,
+                                         {"shear": True, "shear_coefficient": 5e-324}))
+    assert ei.value.field == "analysis.shear_coefficient"
+    f = df.load_spring_file(_spring_file(tmp_path, spring,
+                                         {"shear": True, "shear_coefficient": 0.01}))
+    assert f.terms.shear_coefficient == 0.01

@@ -43,7 +43,7 @@ from inwheel.design import HEIGHT_STATIONS, design_to_dict, load_design
 from inwheel.errors import InputError
 from inwheel.geometry import build_wheel
 from inwheel.materials import library
-from inwheel.response import WheelResponse
+from inwheel.response import WheelResponse, max_load
 from inwheel.solvers import get_solver
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -146,6 +146,7 @@ def check_file(path: Path, fmt: str, must_reject: bool = False) -> str:
         d = load_design(path)
         stage[0] = "geometry"
         build_wheel(d)
+        max_load(d)  # the load against its maximum: checked by check and analyze, curve or not
         stage[0] = "solve"
         solver = get_solver("beam")
         check_response(solver.solve(solver.prepare(d), curve=False))
@@ -170,6 +171,9 @@ def check_file(path: Path, fmt: str, must_reject: bool = False) -> str:
 @example(doc=_with(1, material__E=1e-300))
 @example(doc=_with(0, spoke__tangent_scale=5e-324))
 @example(doc=_with(1, joints__pin_radius=1e-30))
+# nightly: load.max_load = 0 (inside its declared range) is refused by check and analyze,
+# with or without the curve: an InputError of the design, not a result
+@example(doc=_with(0, load__max_load=0.0))
 def test_valid_fields_give_a_result_or_one_error(doc: dict[str, Any], work: Path) -> None:
     check_file(write(work / "valid.toml", dumps(doc)), "design valid")
 

@@ -186,8 +186,11 @@ def check_summary(out: dict[str, Any]) -> None:
     all_finite(out, "summary")
     s = out["max_stress_MPa"]
     assert (s is None and out["kind"] == "assembly") or s >= 0, s  # None: an unloaded assembly
-    C = np.asarray(out["compliance_3x3"], dtype=float)
-    assert np.all(np.diag(C) >= -1e-12 * max(1.0, float(np.max(np.abs(C))))), C
+    if out["compliance_3x3"] is None:  # an assembly that is a mechanism: no compliance
+        assert out["kind"] == "assembly", out
+    else:
+        C = np.asarray(out["compliance_3x3"], dtype=float)
+        assert np.all(np.diag(C) >= -1e-12 * max(1.0, float(np.max(np.abs(C))))), C
     if out["kind"] == "spring":
         assert all(v >= 0 for v in out["energy_Nmm"].values()), out["energy_Nmm"]
         for k in ("sigma_left_MPa", "sigma_right_MPa"):
@@ -220,6 +223,14 @@ def check_file(path: Path, fmt: str, must_reject: bool = False) -> str:
 # section of 5e-324 mm (fixed: sections > 1e-3 mm)
 @example(doc=_short(thickness=[1.0, 5e-324]))
 @example(doc=_short(width=5e-324))
+# nightly: an end on top of the start (a cusp: NaN flexibility, an SVD LinAlgError traceback),
+# a shear coefficient of 5e-324 (a NaN compliance; now >= 0.01), a mechanism assembly (no
+# compliance: None)
+@example(doc=_short(points=[[0.0, 0.0], [0.0, 1.0], [2.350319503220212e-123, 0.0]]))
+@example(doc=with_fields(BASES[0], analysis__shear=True, analysis__shear_coefficient=5e-324))
+@example(doc=with_fields(BASES[1], assembly__springs=[
+    {"points": [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]], "thickness": 1.0, "width": 1.0,
+     "start": "clamped", "end": "pinned", "body_end": "start", "copies": 1}]))
 def test_valid_spring_files_give_a_result_or_one_error(doc: dict[str, Any],
                                                        work: Path) -> None:
     check_file(write(work / "valid.toml", dumps(doc)), "spring valid")

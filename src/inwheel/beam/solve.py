@@ -97,9 +97,13 @@ def _rot3(angle: float) -> FloatArray:
 
 
 def _with_load(z: FloatArray, z_force: FloatArray, loaded: NDArray[np.bool_]) -> bool:
-    """Whether the hub moves with its load: in every ``loaded`` component (a nonzero force or
-    moment, load frame) displacement and force have the same sign."""
-    return all(float(z[i]) * float(z_force[i]) > 0.0 for i in range(3) if loaded[i])
+    """Whether the hub moves with its load: the work of the ``loaded`` components (nonzero
+    forces and moments, load frame; N·mm both) on the hub's motion, Σ z_i f_i, is positive.
+    (Component by component it need not be: under a force and a moment together the hub may
+    turn against the moment.) True without loaded components."""
+    if not np.any(loaded):
+        return True
+    return float(np.sum(np.asarray(z)[loaded] * np.asarray(z_force)[loaded])) > 0.0
 
 
 def solve_wheel(model: BeamModel, n_spokes: int, load: HubLoad, *, steps: int = 1,

@@ -15,7 +15,14 @@ from typing import Any
 
 from inwheel import schema
 from inwheel.castigliano.assembly import Assembly, BodyEnd, Member
-from inwheel.castigliano.model import EnergyTerms, PointLoad, SectionLaw, SpringDef, Support
+from inwheel.castigliano.model import (
+    MIN_SHEAR_COEFFICIENT,
+    EnergyTerms,
+    PointLoad,
+    SectionLaw,
+    SpringDef,
+    Support,
+)
 from inwheel.castigliano.shaping import (
     DesignVariable,
     StiffnessTargets,
@@ -63,7 +70,8 @@ def _numbers(v: Any, field: str, n: int | None = None) -> tuple[float, ...]:
 
 
 _TERMS = schema.Table(EnergyTerms, {
-    "shear_coefficient": Field(gt=0, le=1),
+    # >= 0.01: 5e-324 gave a NaN compliance (κ of real sections: about 0.1-1)
+    "shear_coefficient": Field(ge=MIN_SHEAR_COEFFICIENT, le=1),
     "rel_tol": Field(ge=1e-14, le=1e-2, key="tolerance"),
 })
 _UNIFORM = schema.Table(UniformStressSettings, {

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from inwheel.castigliano.model import EnergyTerms, SpringGeometry
+from inwheel.errors import ConvergenceError
 
 log = logging.getLogger(__name__)
 
@@ -156,6 +157,7 @@ def converged_flexibility(geom: SpringGeometry, point_s: FloatArray, point_xy: F
     m = start_subdivisions
     quad = build_quadrature(geom, point_s, terms, m)
     F = flexibility(quad, point_s, point_xy)
+    _check_finite(F, geom)
     while True:
         m2 = 2 * m
         quad2 = build_quadrature(geom, point_s, terms, m2)
@@ -169,4 +171,18 @@ def converged_flexibility(geom: SpringGeometry, point_s: FloatArray, point_xy: F
                     "relative error %.1e > tolerance %.1e", geom.spring.name, m, err,
                     terms.rel_tol)
     log.debug("%s: quadrature %d nodes, error estimate %.1e", geom.spring.name, quad.n, err)
+    _check_finite(F, geom)
     return F, quad, err
+
+
+def _check_finite(F: FloatArray, geom: SpringGeometry) -> None:
+    """A flexibility with NaN or inf (a centerline with a cusp, where its tangent vanishes and
+    the curvature is infinite, e.g. an end on top of the start; or sections so small that the
+    integrals overflow) is a :class:`~inwheel.errors.ConvergenceError`, never a result (an SVD
+    traceback or a NaN compliance before)."""
+    if not np.all(np.isfinite(F)):
+        raise ConvergenceError(
+            f"spring {geom.spring.name!r}: the result is not finite (its flexibility "
+            "integrals): the centerline may have a cusp (points on top of each other or "
+            "doubling back) or the section is too small for the numbers; move the points apart "
+            "or change the section")

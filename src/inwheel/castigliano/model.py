@@ -27,6 +27,9 @@ from inwheel.errors import GeometryError, InputError
 from inwheel.geometry.spline import Spline
 from inwheel.materials import Material
 
+#: the smallest shear coefficient κ accepted (shear area κ·A; 5e-324 gave a NaN compliance)
+MIN_SHEAR_COEFFICIENT = 0.01
+
 log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
@@ -129,9 +132,9 @@ class EnergyTerms:
     rel_tol: float = 1e-9
 
     def __post_init__(self) -> None:
-        if not (0.0 < self.shear_coefficient <= 1.0):
-            raise InputError(f"must be in (0, 1], got {self.shear_coefficient}",
-                             "analysis.shear_coefficient")
+        if not (MIN_SHEAR_COEFFICIENT <= self.shear_coefficient <= 1.0):
+            raise InputError(f"must be in [{MIN_SHEAR_COEFFICIENT:g}, 1], got "
+                             f"{self.shear_coefficient}", "analysis.shear_coefficient")
         if not (1e-14 <= self.rel_tol <= 1e-2):
             raise InputError(f"must be in [1e-14, 1e-2], got {self.rel_tol}",
                              "analysis.tolerance")
