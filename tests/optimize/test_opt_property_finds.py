@@ -43,3 +43,22 @@ def test_nonfinite_cost_is_a_failed_evaluation() -> None:
     assert e.status == "failed" and "cost is not finite" in e.reason, e.reason
     assert e.cost == penalty_cost(np.array(prob.start), np.array(prob.start), degenerate.cost)
     assert math.isfinite(e.cost)
+
+
+# ------------------------------------------------------------------------------------------
+# a far target with a small penalty: an invalid point cost less than every valid design, was
+# chosen as the best, and `inwheel optimize` then refused the design it had to write (exit 2)
+def test_best_is_the_lowest_cost_valid_design() -> None:
+    from inwheel.optimize.runners import summarize
+
+    prob = problem_from_design(small_design(objective="mass"))
+    ok = evaluate(prob, np.array(prob.start), 0)
+    assert ok.status == "ok"
+    invalid = replace(ok, index=1, status="invalid", reason="springs touch",
+                      cost=ok.cost / 2)
+    res = summarize(prob, [ok, invalid], None, 0.0, "budget")
+    assert res.best.index == 0 and res.best.status == "ok"
+    assert res.counts == {"ok": 1, "invalid": 1, "failed": 0}
+    # with no valid point at all the lowest cost is still reported (nothing better exists)
+    only = summarize(prob, [invalid], None, 0.0, "budget")
+    assert only.best.index == 1

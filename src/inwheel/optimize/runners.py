@@ -331,7 +331,8 @@ class Progress:
 
 @dataclass(frozen=True)
 class RunResult:
-    """The outcome of a run. ``best``: the lowest cost; ``chosen``: the lowest-cost
+    """The outcome of a run. ``best``: the lowest-cost valid evaluation (the lowest cost of
+    all when none is valid); ``chosen``: the lowest-cost
     evaluation meeting the targets, or ``best`` when none does (the design written out);
     ``first_reached``: index of the first evaluation meeting the targets (or None);
     ``evaluations`` stored in all; ``wall_s`` summed over sessions; ``reason`` why it
@@ -364,16 +365,22 @@ def summarize(problem: Problem, evals: Sequence[Evaluation], path: Path | None,
     best_r: Evaluation | None = None
     first: int | None = None
     counts: dict[str, int] = {"ok": 0, "invalid": 0, "failed": 0}
+    best_ok: Evaluation | None = None
     for e in sorted(evals, key=lambda e: e.index):
         counts[e.status] = counts.get(e.status, 0) + 1
         if _better(e, best):
             best = e
+        if e.status == "ok" and _better(e, best_ok):
+            best_ok = e
         if e.reached:
             if first is None:
                 first = e.index
             if _better(e, best_r):
                 best_r = e
     assert best is not None
+    # the best is a design that exists: a valid design costing more than the penalty of an
+    # invalid one (a far target, a small penalty) still beats every invalid point
+    best = best_ok or best
     return RunResult(problem, path, best, best_r or best, first, len(evals), wall_s, reason,
                      counts)
 
