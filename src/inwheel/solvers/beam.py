@@ -164,7 +164,11 @@ def analyze_prepared(p: Prepared, *, curve: bool = True, torsion: bool = True,
             ts = _solve(p, HubLoad.rotation(ang))
             vals.append(float(ts.z_force[2] / ang))
             iters += ts.iterations
-        tccw, tcw = vals
+        # a hub that turns freely (revolute pins at the centre) has no torsional stiffness:
+        # what the solve returns there is round-off (1e-17 N mm/rad), of either sign; below
+        # 1e-12 of the translational scale K R_R^2 it is reported as 0
+        scale = 1e-12 * abs(float(np.mean(K))) * d.wheel.rim_radius**2
+        tccw, tcw = (0.0 if abs(v) <= scale else v for v in vals)
     return make_response(
         d, geom, "beam", stiffness_N_per_mm=K,
         travel_mm=np.array([s.z[0] for s in sols]),
