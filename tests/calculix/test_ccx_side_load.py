@@ -195,3 +195,37 @@ def test_revolute_wheel_side_load_coarse():
     # the tilt does not couple into it (N ≥ 3 springs: the pattern's symmetry)
     assert free.centre_deflection_mm == pytest.approx(guided.centre_deflection_mm, rel=0.02)
     assert free.max_stress_MPa > 0.0
+
+
+def test_requirement_without_ccx_is_not_computed(monkeypatch: pytest.MonkeyPatch) -> None:
+    from inwheel.requirements import evaluate, requirements_from_dict
+
+    monkeypatch.setenv("INWHEEL_CCX", "no-such-ccx-program")
+    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_mesh(elements=20)
+    rows = evaluate(d, requirements_from_dict(
+        {"side": {"kind": "side_load", "load": THESIS_SIDE_N, "max_deflection": 5.0}}), COARSE)
+    assert len(rows) == 1 and rows[0].status == "not computed"
+    assert rows[0].note == "not computed: needs CalculiX (apt-get install calculix-ccx)"
+
+
+@pytest.mark.ccx
+def test_requirement_rows_from_the_3d_run() -> None:
+    from inwheel.requirements import evaluate, requirements_from_dict
+
+    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_mesh(elements=20)
+    direct = side_load(d, THESIS_SIDE_N, options=COARSE)
+    lim = 2 * direct.lateral_deflection_mm
+    rows = {r.name: r for r in evaluate(d, requirements_from_dict(
+        {"side": {"kind": "side_load", "load": THESIS_SIDE_N, "max_deflection": lim,
+                  "safety_factor": 2.0}}), COARSE)}
+    side, stress = rows["side"], rows["side/stress"]
+    assert side.value == pytest.approx(direct.lateral_deflection_mm, rel=1e-12)
+    assert side.status == "pass" and side.margin == pytest.approx(0.5, rel=1e-12)
+    assert side.model.startswith("calculix-3d linear") and "rim free" in side.model
+    assert side.extras["lateral_stiffness_N_per_mm"] == pytest.approx(
+        direct.lateral_stiffness_N_per_mm, rel=1e-12)
+    y = d.material.yield_strength
+    assert y is not None
+    assert stress.value == pytest.approx(direct.max_stress_MPa, rel=1e-12)
+    assert stress.limit == pytest.approx(y / 2.0)
+    assert stress.status == ("pass" if direct.max_stress_MPa <= y / 2 else "fail")

@@ -5,10 +5,14 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from pathlib import Path
 
 import pytest
 
+from inwheel.calculix.mesh import MeshOptions
+from inwheel.calculix.side import SideLoadOptions
+from inwheel.calculix.solid import SolidOptions
 from inwheel.cli import main
 from inwheel.design import Design, dumps_design, load_design
 from inwheel.requirements import evaluate, load_requirements
@@ -18,12 +22,14 @@ from inwheel.requirements.spec import NEEDS
 ROOT = Path(__file__).resolve().parents[2]
 LIST = ROOT / "examples" / "requirements_handtruck.toml"
 FAST = 40  # elements per spring
+# the side load's 3D run on its coarse mesh (tests/calculix/test_ccx_side_load.py converges it)
+SIDE_COARSE = SideLoadOptions(mesh=MeshOptions(aspect=6.0), solid=SolidOptions(layers=1))
 
 
 @pytest.fixture(scope="module", params=["handtruck_fixed", "handtruck_revolute"])
 def design_rows(request: pytest.FixtureRequest) -> tuple[Design, list[Row]]:
     d = load_design(ROOT / "examples" / f"{request.param}.toml").with_mesh(elements=FAST)
-    return d, evaluate(d, load_requirements(LIST))
+    return d, evaluate(d, load_requirements(LIST), SIDE_COARSE)
 
 
 def test_every_requirement_has_rows(design_rows: tuple[Design, list[Row]]) -> None:
@@ -39,12 +45,22 @@ def test_every_requirement_has_rows(design_rows: tuple[Design, list[Row]]) -> No
         assert r.value is not None and r.limit is not None and r.margin is not None
         assert math.isfinite(r.value) and math.isfinite(r.margin)
         assert (r.margin >= 0) == (r.status == "pass")
-        assert r.model.startswith(f"beam ({FAST} elements/spring)")
+        if r.kind != "side_load":
+            assert r.model.startswith(f"beam ({FAST} elements/spring)")
     for r in rows:
         if r.kind in NEEDS:
             assert r.status == "not computed"
+    # the thesis gives no deflection limit ("measure deflection"): the deflection is reported,
+    # not passed; the stress row is computed (with ccx) against yield
     side = next(r for r in rows if r.kind == "side_load")
-    assert "3D side-load model" in side.note
+    if shutil.which("ccx") is None:
+        assert side.note == "not computed: needs CalculiX (apt-get install calculix-ccx)"
+    else:
+        assert side.note.startswith("not computed: needs a deflection limit")
+        assert side.value is not None and side.value > 0 and side.model.startswith(
+            "calculix-3d linear")
+        stress = next(r for r in rows if r.name == f"{side.name}/stress")
+        assert stress.status in ("pass", "fail") and stress.model == side.model
 
 
 def test_physics_of_the_rows(design_rows: tuple[Design, list[Row]]) -> None:
@@ -110,7 +126,7 @@ def test_html_table(design_rows: tuple[Design, list[Row]]) -> None:
                                            test_list_source="requirements_handtruck.toml"))
     assert "Test list: requirements_handtruck.toml" in html
     assert html.count("<tr") == len(rows) + 1
-    assert "static_1200lb" in html and "not computed: needs the 3D side-load model" in html
+    assert "static_1200lb" in html and "side_load" in html
     assert _test_list_html(SimpleNamespace(test_list=None)) == ""  # type: ignore[arg-type]
 
 
@@ -125,4 +141,4 @@ def test_html_report_has_the_table(tmp_path: Path) -> None:
     write_report(dp, out, rank=False, requirements=LIST)
     html = out.read_text()
     assert "Test list: requirements_handtruck.toml" in html
-    assert "static_1200lb" in html and "not computed: needs the 3D side-load model" in html
+    assert "static_1200lb" in html and "side_load" in html

@@ -135,10 +135,7 @@ def test_temperature_scales_stiffness_with_E() -> None:
 
 
 def test_not_computed_kinds_never_pass() -> None:
-    r = rows({"side": {"kind": "side_load", "load": 1334.0},
-              "cor": {"kind": "restitution"}})
-    assert r["side"].status == "not computed"
-    assert r["side"].note == "not computed: needs the 3D side-load model (not built yet)"
+    r = rows({"cor": {"kind": "restitution"}})  # side_load: tests/calculix/test_ccx_side_load
     assert r["cor"].status == "not computed" and r["cor"].value is None
 
 

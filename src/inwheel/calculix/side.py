@@ -197,7 +197,7 @@ def side_model(design: Design, geom: WheelGeometry | None = None,
 
 def contact_radius(design: Design, geom: WheelGeometry) -> float:
     """Where a side force on the wheel acts: the tread's outer radius, else the rim body's."""
-    if design.tread is not None and getattr(design.tread, "outer_radius", None):
+    if design.tread is not None and design.tread.outer_radius is not None:
         return float(design.tread.outer_radius)
     return float(design.wheel.rim_body)
 

@@ -7,17 +7,18 @@ fail or "not computed" and a margin per requirement (``docs/requirements.md``).
     ...     "stopper_gap": 12.0,
     ...     "k": {"kind": "stiffness", "min": 121.5, "max": 148.5},
     ...     "static": {"kind": "stopper", "load": 5338.0},
-    ...     "side": {"kind": "side_load", "load": 1334.0}})
+    ...     "cor": {"kind": "restitution"}})
     >>> d = load_design("examples/handtruck_revolute.toml").with_mesh(elements=40)
     >>> for r in evaluate(d, reqs):
     ...     print(f"{r.name:13s} {r.status:12s} {r.value or 0:7.2f} {r.unit or '-'}")
     k             fail          150.13 N/mm
     static        fail           85.47 MPa
     static/engage fail           85.47 MPa
-    side          not computed    0.00 -
+    cor           not computed    0.00 -
 
 The whole thesis list is ``examples/requirements_handtruck.toml``
-(:func:`load_requirements`).
+(:func:`load_requirements`); its side load runs the 3D CalculiX model
+(:func:`inwheel.calculix.side.side_load`, "not computed" without ccx).
 
 :mod:`~inwheel.requirements.spec` reads the file (schema only, no solver);
 :mod:`~inwheel.requirements.checks` computes the rows on the beam model
@@ -37,15 +38,18 @@ from inwheel.requirements.spec import (
 )
 
 if TYPE_CHECKING:
+    from inwheel.calculix.side import SideLoadOptions
     from inwheel.design import Design
     from inwheel.requirements.checks import Row
 
 
-def evaluate(design: Design, reqs: Requirements) -> list[Row]:
-    """Every requirement of ``reqs`` on ``design``: the rows of the table."""
+def evaluate(design: Design, reqs: Requirements,
+             side_options: SideLoadOptions | None = None) -> list[Row]:
+    """Every requirement of ``reqs`` on ``design``: the rows of the table (``side_options``:
+    the mesh and rim condition of the 3D side-load run, :mod:`inwheel.calculix.side`)."""
     from inwheel.requirements.checks import evaluate as _evaluate
 
-    return _evaluate(design, reqs)
+    return _evaluate(design, reqs, side_options)
 
 
 def __getattr__(name: str) -> Any:

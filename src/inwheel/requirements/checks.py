@@ -14,18 +14,25 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from inwheel.design import Design
-from inwheel.errors import ConvergenceError, InputError
+from inwheel.errors import ConvergenceError, InputError, MissingDependencyError
 from inwheel.requirements import fatigue
 from inwheel.requirements.contact import first_contact
 from inwheel.requirements.probe import Probe, State, energy_J, with_stopper
 from inwheel.requirements.spec import NEEDS, Requirement, Requirements
 from inwheel.response import fluctuation_angles
+
+if TYPE_CHECKING:
+    from inwheel.calculix.side import SideLoadOptions
+
+#: the side load's linear (small-deflection) result is flagged beyond these
+SMALL_TILT_DEG = 5.0
+SMALL_DEFLECTION = 0.05  # × the rim body radius
 
 Status = Literal["pass", "fail", "not computed"]
 FloatArray = NDArray[np.float64]
@@ -82,9 +89,11 @@ class Evaluator:
     """The test list on one design: a :class:`Probe` (beam model) shared by every
     requirement, so solves at the same load and angle are made once."""
 
-    def __init__(self, design: Design, reqs: Requirements) -> None:
+    def __init__(self, design: Design, reqs: Requirements,
+                 side_options: SideLoadOptions | None = None) -> None:
         self.design = design
         self.reqs = reqs
+        self.side_options = side_options
         self.probe = Probe(design)
         self.offsets = [float(a) for a in fluctuation_angles(design.wheel.n_spokes,
                                                              design.load.angles)]
@@ -410,6 +419,54 @@ class Evaluator:
                          f"stiffness {100 * soft:.3g} % below the reference temperature"))
         return rows
 
+    def side_load(self, req: Requirement) -> list[Row]:
+        """The lateral force on the rim on the 3D CalculiX model (``calculix-3d``, linear,
+        :func:`inwheel.calculix.side.side_load`): the rim's lateral deflection at the load
+        point against ``max_deflection`` and the peak spring stress against yield/safety."""
+        from inwheel.calculix.run import CalculixError
+        from inwheel.calculix.side import side_load
+
+        assert req.load is not None
+        try:
+            r = side_load(self.design, req.load, "calculix-3d", self.side_options)
+        except MissingDependencyError:
+            return [not_computed(req, "CalculiX (apt-get install calculix-ccx)", "mm")]
+        except (ConvergenceError, CalculixError) as exc:
+            return [Row(req.name, req.kind, None, None, "mm", None, "not computed", "—",
+                        f"not computed: the CalculiX side-load run failed ({exc})")]
+        model = (f"{r.model} linear ({r.nodes} nodes, {r.layers} layers/half width, rim "
+                 f"{r.rim})")
+        where = (f"at the contact point, r = {r.contact_radius_mm:.4g} mm, rim tilt "
+                 f"{r.tilt_deg:.3g}°" if r.rim == "free" else "rim guided (no tilt)")
+        extras = {"lateral_stiffness_N_per_mm": r.lateral_stiffness_N_per_mm,
+                  "centre_deflection_mm": r.centre_deflection_mm, "tilt_deg": r.tilt_deg,
+                  "max_stress_MPa": r.max_stress_MPa, "wall_s": r.wall_s}
+        note = (f"lateral deflection under {req.load:.4g} N {where}; lateral stiffness "
+                f"{r.lateral_stiffness_N_per_mm:.4g} N/mm")
+        r_rim = float(self.design.wheel.rim_body)
+        if r.tilt_deg > SMALL_TILT_DEG or abs(r.lateral_deflection_mm) > SMALL_DEFLECTION * r_rim:
+            note += (f"; beyond the linear model's small-deflection range (tilt > "
+                     f"{SMALL_TILT_DEG:g}° or deflection > {100 * SMALL_DEFLECTION:g} % of the "
+                     "rim radius): an estimate only")
+        rows: list[Row]
+        if req.max_deflection is None:
+            rows = [Row(req.name, req.kind, r.lateral_deflection_mm, None, "mm", None,
+                        "not computed", model,
+                        f"not computed: needs a deflection limit (requirements.{req.name}"
+                        f".max_deflection, mm); {note}", extras)]
+        else:
+            rows = [upper(req.name, req.kind, r.lateral_deflection_mm, req.max_deflection,
+                          "mm", model, note, **extras)]
+        allow, missing = self.allowable(req.safety_factor)
+        if allow is None:
+            rows.append(not_computed(req, missing, "MPa", name=f"{req.name}/stress"))
+        else:
+            rows.append(upper(f"{req.name}/stress", req.kind, r.max_stress_MPa, allow, "MPa",
+                              model, f"peak von Mises under {req.load:.4g} N lateral (singular "
+                              f"corners left out; with them {r.max_stress_with_corners_MPa:.4g}"
+                              f" MPa) vs yield/{req.safety_factor or 1.0:g}"))
+        return rows
+
     # -- all -------------------------------------------------------------------------------
     def rows(self) -> list[Row]:
         out: list[Row] = []
@@ -417,7 +474,7 @@ class Evaluator:
             "stiffness": self.stiffness, "travel": self.travel, "stopper": self.stopper,
             "contact": self.contact, "cyclic": self.cyclic,
             "rolling_fatigue": self.rolling_fatigue, "impact": self.impact,
-            "temperature": self.temperature}
+            "temperature": self.temperature, "side_load": self.side_load}
         for req in self.reqs.items:
             if req.kind in NEEDS:
                 out.append(not_computed(req, NEEDS[req.kind]))
@@ -457,6 +514,8 @@ def _band(name: str, kind: str, values: np.ndarray, lo: float | None, hi: float 
     return best
 
 
-def evaluate(design: Design, reqs: Requirements) -> list[Row]:
-    """Every requirement of ``reqs`` on ``design`` (beam model): the table's rows."""
-    return Evaluator(design, reqs).rows()
+def evaluate(design: Design, reqs: Requirements,
+             side_options: SideLoadOptions | None = None) -> list[Row]:
+    """Every requirement of ``reqs`` on ``design`` (beam model; the side load on the 3D
+    CalculiX model, with ``side_options``): the table's rows."""
+    return Evaluator(design, reqs, side_options).rows()

@@ -38,7 +38,6 @@ Kind = Literal["stiffness", "travel", "stopper", "contact", "cyclic", "rolling_f
 
 #: what a kind that the library cannot compute needs (reported as "not computed: needs …")
 NEEDS: dict[str, str] = {
-    "side_load": "the 3D side-load model (not built yet)",
     "restitution": "a coefficient of restitution of the tread and springs (no data in the "
                    "library)",
     "friction": "the tread's friction coefficient on the floor (no data in the library)",
@@ -61,7 +60,7 @@ class Requirement:
     - ``min`` / ``max``: the band (stiffness N/mm, travel mm; either or both).
     - ``travel``: contact up to this hub travel (mm) instead of a load; cyclic 0 → travel
       (mm) instead of 0 → load.
-    - ``safety_factor``: on the yield strength (stopper, impact).
+    - ``safety_factor``: on the yield strength (stopper, impact, side_load).
     - ``cycles``: cyclic; ``distance`` (km) or ``revolutions``: rolling_fatigue.
     - ``energy`` (J) and ``direction`` (degrees from the design's load direction; 45 for an
       oblique impact): impact; ``stopper_takes_rest``: the stopper absorbs what the springs do
@@ -136,7 +135,7 @@ KIND_FIELDS: dict[str, tuple[str, ...]] = {
     "rolling_fatigue": ("load", "distance", "revolutions"),
     "impact": ("energy", "direction", "safety_factor", "stopper_takes_rest"),
     "temperature": ("temperatures",),
-    "side_load": ("load", "max_deflection"),
+    "side_load": ("load", "max_deflection", "safety_factor"),
 }
 #: at least one of each group must be given
 KIND_REQUIRED: dict[str, tuple[tuple[str, ...], ...]] = {
