@@ -229,3 +229,24 @@ def test_requirement_rows_from_the_3d_run() -> None:
     assert stress.value == pytest.approx(direct.max_stress_MPa, rel=1e-12)
     assert stress.limit == pytest.approx(y / 2.0)
     assert stress.status == ("pass" if direct.max_stress_MPa <= y / 2 else "fail")
+
+
+@pytest.mark.ccx
+@pytest.mark.slow
+def test_revolute_wheel_side_load_mesh_convergence():
+    """Three meshes (two refinements) of the revolute wheel, rim free (about 2 minutes):
+    the deflection converges to 0.5 %, the peak stress (where the stiff pin arm ends) to 5 %
+    (measured 0.11 % and 3.4 %, docs/calculix.md)."""
+    d = load_design(EXAMPLES / "handtruck_revolute.toml")
+    levels = (COARSE, SideLoadOptions(),
+              SideLoadOptions(mesh=MeshOptions(through=6, aspect=2.0),
+                              solid=SolidOptions(layers=4)))
+    runs = [side_load(d, THESIS_SIDE_N, options=o) for o in levels]
+    for r in runs:
+        print(f"\n{r.nodes} nodes: δ {r.lateral_deflection_mm:.5f} mm, σ {r.max_stress_MPa:.4g} "
+              f"MPa, {r.wall_s:.1f} s")
+    d1 = runs[1].lateral_deflection_mm / runs[0].lateral_deflection_mm - 1
+    d2 = runs[2].lateral_deflection_mm / runs[1].lateral_deflection_mm - 1
+    assert abs(d2) < abs(d1) and abs(d2) < 5e-3
+    s2 = runs[2].max_stress_MPa / runs[1].max_stress_MPa - 1
+    assert abs(s2) < 0.05
