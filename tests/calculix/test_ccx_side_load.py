@@ -191,9 +191,10 @@ def test_revolute_wheel_side_load_coarse():
     assert guided.tilt_deg == 0.0
     assert free.tilt_deg > 0.0
     assert free.lateral_deflection_mm > guided.lateral_deflection_mm > 0.0
-    # linear: the centre's translation under the central force is the guided one only if
-    # the tilt does not couple into it (N ≥ 3 springs: the pattern's symmetry)
-    assert free.centre_deflection_mm == pytest.approx(guided.centre_deflection_mm, rel=0.02)
+    # linear: the centre's translation is the guided one, since for N ≥ 3 springs the tilt
+    # and the lateral translation do not couple (the pattern's rotational symmetry)
+    # (measured equal to the 7 digits ccx prints)
+    assert free.centre_deflection_mm == pytest.approx(guided.centre_deflection_mm, rel=1e-5)
     assert free.max_stress_MPa > 0.0
 
 
