@@ -15,8 +15,9 @@ these changes for an out-of-plane load:
   vanish there: u_x = u_y = 0 on z = 0 (u_z free), the half model carries F_z/2. The
   bodies' in-plane translation and their rotation about z are zero by the same argument and
   are held; verified against the full width (``tests/calculix/test_ccx_side_load.py``);
-- **the rim's tilt**: ``rim="free"`` (default, the test as a hand-truck maker runs it: the
-  wheel on its axle pushed sideways at the tread): the rim body may tilt about x and y and
+- **the rim's tilt**: ``rim="free"`` (default; our reading of the hand-truck maker's test,
+  whose set-up the thesis does not describe: the wheel on its axle pushed sideways at the
+  tread): the rim body may tilt about x and y and
   the force acts at the ground contact point (the design's load direction, at the tread's
   outer radius, else the rim body's), i.e. F_z at the centre plus the moment r × F;
   ``rim="guided"``: the rim translates laterally without tilting (force at the centre), the
