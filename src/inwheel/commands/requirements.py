@@ -15,7 +15,8 @@ def register(sub: Any) -> None:
         description="Check a design against a requirements file (or the design's own "
                     "[requirements] table): stiffness band, travel, stopper under overload, "
                     "contact in the deformed state, cyclic and rolling fatigue, impact "
-                    "energy, temperature, on the beam model; what needs a model or data the "
+                    "energy, temperature on the beam model; the side load on the 3D CalculiX "
+                    "model (linear; needs ccx); what needs a model or data the "
                     "library does not have is 'not computed', never a pass. Exit 0 when all "
                     "pass, 1 when any fails (or is not computed), 2 for a user mistake. See "
                     "docs/requirements.md.")
