@@ -24,6 +24,7 @@ _EXPORTS = {
     "get_solver": "inwheel.solvers",
     "solver_names": "inwheel.solvers",
     "prepare": "inwheel.solvers.beam",
+    "sensitivities": "inwheel.sensitivity",
     "Design": "inwheel.design",
     "design_from_dict": "inwheel.design",
     "load_design": "inwheel.design",
@@ -54,6 +55,7 @@ __all__ = [
     "load_design",
     "prepare",
     "save_design",
+    "sensitivities",
     "solver_names",
 ]
 
@@ -62,6 +64,7 @@ if TYPE_CHECKING:
     from inwheel.errors import ConvergenceError, GeometryError, InputError, InwheelError
     from inwheel.geometry import build_wheel
     from inwheel.materials import Material, get_material
+    from inwheel.sensitivity import sensitivities
     from inwheel.response import WheelResponse
     from inwheel.solvers import analyze, get_solver, solver_names
     from inwheel.solvers.beam import prepare

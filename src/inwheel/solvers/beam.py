@@ -116,9 +116,12 @@ class BeamSolver:
 
 def analyze_prepared(p: Prepared, *, curve: bool = True, torsion: bool = True,
                      curve_points: int = 12, torsion_angle_deg: float = 1.0,
-                     t0: float | None = None) -> WheelResponse:
+                     t0: float | None = None,
+                     solutions: list[HubSolution] | None = None) -> WheelResponse:
     """The beam analysis of a prepared design (see the module docstring); ``t0``: the
-    ``perf_counter`` time the reported ``wall_s`` counts from (default: now)."""
+    ``perf_counter`` time the reported ``wall_s`` counts from (default: now).
+    ``solutions``: a list that receives the converged solution of every load angle (the
+    design sensitivities start from them, :mod:`inwheel.sensitivity`)."""
     t0 = time.perf_counter() if t0 is None else t0
     d, model, geom = p.design, p.model, p.geometry
     free = d.load.hub_rotation == "free"
@@ -133,6 +136,8 @@ def analyze_prepared(p: Prepared, *, curve: bool = True, torsion: bool = True,
             s = sols[0]
             check_finite(f"beam solver, design {d.name}", travel_mm=s.z, force_N=s.z_force)
             check_travel(d, s.z[:1], s.z[1:2], s.path[:, 0], s.path[:, 1])
+    if solutions is not None:
+        solutions.extend(sols)
     K = np.array([s.z_force[0] / s.z[0] for s in sols])
     iters = sum(s.iterations for s in sols)
     cuts = sum(s.cuts for s in sols)

@@ -1,0 +1,427 @@
+"""Design sensitivities of the beam solution: dK/dfield at every load angle, d(travel)/dfield,
+and the derivative of the peak stress, for the continuous design fields.
+
+Method (docs/sensitivities.md): at the converged equilibrium R(u, p) = 0 of every load angle,
+the implicit function theorem gives du/dp = K_T⁻¹ ∂R/∂p with the wheel's own tangent K_T,
+factored once per angle spring by spring and condensed on the hub exactly as the Newton
+solve does (:mod:`inwheel.beam.solve`). ∂R/∂p is the central difference of the *residual at
+fixed displacements* between the beam models of p ± h (the geometry is rebuilt, the
+equilibrium is not: a residual costs one assembly, a solve a dozen). The fixed quantities are
+the solver's unknowns: the interior nodal (u, v, θ) of every spring, the pin rotations and
+the hub motion, at the same node numbers (the nodes sit at the same fractions of the
+flexible arc, so the discrete model is a smooth function of p). From du/dp:
+
+- K = force / travel along the load at each angle: dK = (dF·a − F·da)/a² with da the travel's
+  derivative and dF the condensed hub reaction's (zero for a force load);
+- the peak stress S = max over angles, springs and nodes: its subgradient at the active node
+  (the derivative of the stress at the node that is the maximum), and the derivative of the
+  smooth Kreisselmeier–Steinhauser aggregate
+  S_KS = S + (S/r) ln Σ exp(r (σ_i/S − 1)) with r = ``ks_parameter`` (default 50; the
+  aggregate overestimates S by at most S ln(n)/r, n the number of stress points); the node
+  stresses' derivatives are the central difference along (p ± h, u ± h du/dp).
+
+The cheapest model for each perturbed design is built: a change of the section only (heights,
+width, modulus) keeps the centerline and rebuilds the beam model; any other field rebuilds
+the spring's geometry (no wheel checks: a step of 1e-4 relative does not cross them).
+
+    >>> from inwheel import load_design, sensitivities
+    >>> d = load_design("examples/handtruck_fixed.toml").with_mesh(elements=40)
+    >>> t = sensitivities(d, fields=["M_V", "H_MID"])
+    >>> [r.field for r in t.rows]
+    ['spoke.offset', 'spoke.heights.mid']
+    >>> bool(t.rows[1].dK_N_per_mm_per_unit[0] > 0)   # a thicker middle is stiffer
+    True
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from inwheel.beam import BeamModel, HubSolution, build_beam_model, kernels
+from inwheel.design import ALIASES, HEIGHT_STATIONS, Design
+from inwheel.errors import InputError
+from inwheel.geometry.section import HeightLaw
+from inwheel.geometry.spoke import Spoke, build_spoke
+from inwheel.response import WheelResponse
+from inwheel.solvers import Prepared
+
+FloatArray = NDArray[np.float64]
+
+#: the continuous fields a sensitivity may be taken of, with their units
+FIELD_UNITS: dict[str, str] = {
+    "wheel.hub_radius": "mm", "wheel.rim_radius": "mm", "wheel.width": "mm",
+    "wheel.hub_body_radius": "mm", "wheel.rim_body_radius": "mm",
+    "spoke.phi": "deg", "spoke.length_fraction": "1", "spoke.offset": "mm",
+    "spoke.slope_rim": "deg", "spoke.slope_hub": "deg", "spoke.extra_fraction": "1",
+    "spoke.tangent_scale": "1",
+    **{f"spoke.heights.{s}": "mm" for s in HEIGHT_STATIONS},
+    "joints.pin_radius": "mm", "material.E": "MPa",
+}
+#: the fields of :func:`sensitivities` when none are named (those the design's shape uses)
+DEFAULT_FIELDS: tuple[str, ...] = (
+    "spoke.heights.rim", "spoke.heights.rim_mid", "spoke.heights.mid",
+    "spoke.heights.hub_mid", "spoke.heights.hub", "spoke.offset", "spoke.length_fraction",
+    "spoke.slope_rim", "spoke.slope_hub", "spoke.phi", "wheel.hub_radius",
+    "wheel.rim_radius", "wheel.width", "material.E",
+)
+KS_PARAMETER = 50.0
+RELATIVE_STEP = 1e-6
+
+
+def canonical(name: str) -> str:
+    """The canonical dotted field of a thesis name or dotted name (InputError otherwise)."""
+    f = ALIASES.get(name.upper(), name)
+    if f.lower() == "material.e" or name.upper() == "E":
+        f = "material.E"
+    if f not in FIELD_UNITS:
+        raise InputError(f"{name!r} is not a continuous design field; use one of "
+                         f"{', '.join(FIELD_UNITS)} (or a thesis name)", "fields")
+    return f
+
+
+def field_value(design: Design, f: str) -> float:
+    """The design's value of field ``f`` (canonical)."""
+    if f == "material.E":
+        return float(design.material.E)
+    if f.startswith("spoke.heights."):
+        return float(design.spoke.heights.resolved()[HEIGHT_STATIONS.index(f.rsplit(".")[-1])])
+    if f == "wheel.hub_body_radius":
+        return float(design.wheel.hub_body)
+    if f == "wheel.rim_body_radius":
+        return float(design.wheel.rim_body)
+    obj: Any = design
+    for part in f.split("."):
+        obj = getattr(obj, part)
+    return float(obj)
+
+
+def step_for(value: float, relative: float = RELATIVE_STEP) -> float:
+    """The finite-difference step of the residual: ``relative`` · max(|value|, 1)."""
+    return relative * max(abs(value), 1.0)
+
+
+# ------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Perturbation:
+    """One direction of differentiation as a difference stencil: ``points`` of (offset t in
+    units of ``h``, the design at p + t·h or None for the base design, weight w); the
+    derivative of f is Σ w·f(p + t·h) / h. Central: t = ±1, w = ±1/2; one-sided where the
+    design is at a limit of its field (t = 0, 1, 2; w = −3/2, 2, −1/2): both second order."""
+
+    name: str
+    unit: str
+    points: tuple[tuple[float, Design | None, float], ...]
+    h: float
+
+
+def _stencil(design: Design, f: str, v: float, h: float
+             ) -> tuple[tuple[float, Design | None, float], ...]:
+    from inwheel.errors import GeometryError
+
+    def at(x: float) -> Design | None:
+        try:
+            d = design.with_changes(**{f: x})
+            build_spoke(d)  # the spring must exist there
+            return d
+        except (GeometryError, InputError):
+            return None
+
+    lo, hi = at(v - h), at(v + h)
+    if lo is not None and hi is not None:
+        return ((-1.0, lo, -0.5), (1.0, hi, 0.5))
+    if hi is not None and (h2 := at(v + 2 * h)) is not None:
+        return ((0.0, None, -1.5), (1.0, hi, 2.0), (2.0, h2, -0.5))
+    if lo is not None and (l2 := at(v - 2 * h)) is not None:
+        return ((0.0, None, 1.5), (-1.0, lo, -2.0), (-2.0, l2, 0.5))
+    raise InputError(f"the design is invalid on both sides of {f} = {v:g} (step {h:g}): no "
+                     "derivative", "fields")
+
+
+def field_perturbation(design: Design, f: str, relative: float = RELATIVE_STEP
+                       ) -> Perturbation:
+    """The perturbation of field ``f`` (canonical); a height tied in the design carries its
+    tie along (the derivative is that of the design's own parametrization)."""
+    v = field_value(design, f)
+    h = step_for(v, relative)
+    return Perturbation(f, FIELD_UNITS[f], _stencil(design, f, v, h), h)
+
+
+def section_only(base: Design, other: Design) -> bool:
+    """True when ``other`` differs from ``base`` only in heights, width or material (the
+    centerline and the clamp points stay)."""
+    return (replace(other.wheel, width=base.wheel.width) == base.wheel
+            and replace(other.spoke, heights=base.spoke.heights) == base.spoke
+            and other.joints == base.joints and other.mesh == base.mesh)
+
+
+def model_of(design: Design, base: Prepared) -> tuple[BeamModel, Spoke]:
+    """The beam model (and spring) of ``design``, a small change of ``base.design``: the
+    section-only route keeps the base spring's centerline."""
+    b_spoke: Spoke = base.geometry.spoke
+    if section_only(base.design, design):
+        law = HeightLaw(design.spoke.heights.resolved(), b_spoke.height.fr_dp)
+        spoke = replace(b_spoke, height=law, width=design.wheel.width)
+    else:
+        spoke = build_spoke(design)
+    return (build_beam_model(spoke, design.material, design.mesh.elements, design.mesh.shear),
+            spoke)
+
+
+# ------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StateDerivative:
+    """The derivative of one angle's solution along one perturbation: reduced state ``X``
+    (N, m) per spring, hub ``dH`` (3,) global, travel/force in the load frame ``dz``/``dzf``
+    (3,), node stresses ``dsigma`` (N, n+1) MPa per unit."""
+
+    X: FloatArray
+    dH: FloatArray
+    dz: FloatArray
+    dzf: FloatArray
+    dsigma: FloatArray
+
+
+class AngleFactor:
+    """One converged load angle, ready for right-hand sides: the base state and every
+    spring's condensed factor at it."""
+
+    def __init__(self, model: BeamModel, betas: FloatArray, sol: HubSolution) -> None:
+        self.model, self.betas, self.sol = model, betas, sol
+        nk, n = sol.d.shape[0], model.n_elements
+        self.state = kernels.State(np.ascontiguousarray(sol.d),
+                                   np.ascontiguousarray(sol.pin_rotations[:, 0]),
+                                   np.ascontiguousarray(sol.pin_rotations[:, 1]),
+                                   np.ascontiguousarray(sol.hub))
+        self.work = kernels.make_work(nk, n, model.n_dofs)
+        kernels.wheel_assemble(model.spring, betas, self._copy(), self.work)
+        c, s = math.cos(sol.load.angle), math.sin(sol.load.angle)
+        self.Q = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        self.pres = np.array(sol.load.prescribed, dtype=np.bool_)
+        self.scratch = kernels.make_work(nk, n, model.n_dofs)
+
+    def _copy(self) -> kernels.State:
+        st = self.state
+        return kernels.State(st.d.copy(), st.phi_r.copy(), st.phi_h.copy(), st.H.copy())
+
+    def residual(self, model: BeamModel) -> FloatArray:
+        """−f_int of every spring of ``model`` at the base state, (N, m)."""
+        _sk.wheel_residual(model.spring, self.betas, self._copy(), self.scratch)
+        return self.scratch.rhs.copy()
+
+    def derivative(self, stencil: Sequence[tuple[float, BeamModel, float]],
+                   h: float) -> StateDerivative:
+        """The derivative along the stencil (offset t, model at p + t·h, weight)."""
+        from inwheel.solvers.beam import node_stress
+
+        G = np.zeros((self.betas.shape[0], self.model.n_dofs))
+        for t, mdl, wt in stencil:
+            if t != 0.0:
+                G += wt * self.residual(mdl)
+            else:  # the base residual at its own equilibrium
+                G += wt * self.residual(self.model)
+        G = np.ascontiguousarray(G / h)
+        X = np.zeros_like(G)
+        dH, drg = np.zeros(3), np.zeros(3)
+        Kg = self.work.Kg
+        _sk.ift_solve(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
+        dz = self.Q.T @ dH
+        dzf = -self.Q.T @ (drg - Kg @ dH)
+        dsig = np.zeros(self.sol.element_forces.shape[:2])
+        dsig = np.zeros((dsig.shape[0], dsig.shape[1] + 1))
+        for t, mdl, wt in stencil:
+            if t == 0.0:
+                dsig += wt * node_stress(self.model, self.sol.element_forces)
+                continue
+            fl = np.zeros_like(self.sol.element_forces)
+            _sk.moved_forces(mdl.spring, self.betas, self.state, X, dH, t * h,
+                             self.scratch.fe, self.scratch.Ke, fl)
+            dsig += wt * node_stress(mdl, fl)
+        return StateDerivative(X, dH, dz, dzf, dsig / h)
+
+
+# ------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FieldSensitivity:
+    """The derivatives along one field (or optimizer variable) ``field`` in ``unit``:
+    ``dK_N_per_mm_per_unit`` and ``dtravel_mm_per_unit`` per load angle, ``dS_MPa_per_unit``
+    the peak stress's subgradient at the active node, ``dS_ks_MPa_per_unit`` the KS
+    aggregate's; ``value`` the design's value and ``step`` the residual's difference step."""
+
+    field: str
+    unit: str
+    value: float
+    step: float
+    dK_N_per_mm_per_unit: FloatArray
+    dtravel_mm_per_unit: FloatArray
+    dS_MPa_per_unit: float
+    dS_ks_MPa_per_unit: float
+    one_sided: bool = False
+    dsigma_MPa_per_unit: list[FloatArray] = field(repr=False, compare=False,
+                                                  default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"field": self.field, "unit": self.unit, "value": self.value,
+                "dK_N_per_mm_per_unit": [float(v) for v in self.dK_N_per_mm_per_unit],
+                "dtravel_mm_per_unit": [float(v) for v in self.dtravel_mm_per_unit],
+                "dS_MPa_per_unit": self.dS_MPa_per_unit,
+                "dS_ks_MPa_per_unit": self.dS_ks_MPa_per_unit, "one_sided": self.one_sided}
+
+
+@dataclass(frozen=True)
+class Sensitivities:
+    """The sensitivity table of one design: the response it was taken at (``response``),
+    the KS aggregate ``ks_stress_MPa`` with ``ks_parameter`` (r, dimensionless), the active
+    stress point, the rows, and ``wall_s`` (the gradient only, without the analysis)."""
+
+    response: WheelResponse
+    rows: tuple[FieldSensitivity, ...]
+    ks_stress_MPa: float
+    ks_parameter: float
+    active_angle_index: int
+    active_spoke: int
+    active_node: int
+    wall_s: float
+
+    def row(self, name: str) -> FieldSensitivity:
+        f = canonical(name) if name not in {r.field for r in self.rows} else name
+        for r in self.rows:
+            if r.field == f:
+                return r
+        raise KeyError(name)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"angles_deg": [float(a) for a in self.response.angles_deg],
+                "stiffness_N_per_mm": [float(k) for k in self.response.stiffness_N_per_mm],
+                "max_stress_MPa": float(self.response.max_stress_MPa),
+                "ks_stress_MPa": self.ks_stress_MPa, "ks_parameter": self.ks_parameter,
+                "method": "implicit function theorem on the converged beam equilibrium; "
+                          "residual derivative by central differences at fixed state",
+                "wall_s": self.wall_s,
+                "fields": [r.to_json() for r in self.rows]}
+
+    def table(self) -> str:
+        """The table a designer reads: per field dK/dfield at every angle, dS/dfield."""
+        n = len(self.response.angles_deg)
+        head = f"{'field':<24} {'unit':>4} " + " ".join(
+            f"{'dK@' + format(a, '.3g') + '°':>11}" for a in self.response.angles_deg) + \
+            f" {'dS':>11} {'dS_KS':>11}"
+        lines = [f"sensitivities (dK in N/mm, dS in MPa, per unit of the field); "
+                 f"K = {' '.join(f'{k:.4g}' for k in self.response.stiffness_N_per_mm)} "
+                 f"N/mm, S = {self.response.max_stress_MPa:.4g} MPa", head]
+        for r in self.rows:
+            lines.append(f"{r.field:<24} {r.unit:>4} " + " ".join(
+                f"{r.dK_N_per_mm_per_unit[i]:>11.4g}" for i in range(n)) +
+                f" {r.dS_MPa_per_unit:>11.4g} {r.dS_ks_MPa_per_unit:>11.4g}"
+                + ("  one-sided: the design sits at a limit of this field" if r.one_sided
+                   else ""))
+        return "\n".join(lines)
+
+
+def solve_angles(p: Prepared) -> tuple[WheelResponse, list[HubSolution]]:
+    """The search analysis of ``p`` (no curve, no torsion) and the solution of every angle."""
+    from inwheel.solvers.beam import analyze_prepared
+
+    sols: list[HubSolution] = []
+    resp = analyze_prepared(p, curve=False, torsion=False, solutions=sols)
+    return resp, sols
+
+
+def gradient(p: Prepared, sols: Sequence[HubSolution],
+             perturbations: Sequence[Perturbation], ks_parameter: float = KS_PARAMETER
+             ) -> tuple[list[FieldSensitivity], dict[str, Any]]:
+    """The derivative rows along ``perturbations`` of the solved angles ``sols`` of ``p``,
+    and the stress data (``sigma``: node stresses per angle, ``active``: (angle, spring,
+    node), ``ks``: the KS aggregate, ``dvolume``: d(springs' volume)/dp per perturbation,
+    mm³ per unit)."""
+    from inwheel.optimize.problem import springs_volume
+    from inwheel.solvers.beam import node_stress
+
+    model = p.model
+    betas = p.geometry.spoke_angles()
+    factors = [AngleFactor(model, betas, s) for s in sols]
+    sigma = [node_stress(model, s.element_forces) for s in sols]
+    peaks = [float(sg.max()) for sg in sigma]
+    ia = int(np.argmax(peaks))
+    S = peaks[ia]
+    k_sp, i_node = (int(v) for v in np.unravel_index(int(np.argmax(sigma[ia])),
+                                                      sigma[ia].shape))
+    allsig = np.concatenate([sg.ravel() for sg in sigma])
+    r = ks_parameter
+    e = np.exp(r * (allsig / S - 1.0)) if S > 0 else np.ones_like(allsig)
+    ks = S + S / r * math.log(float(e.sum())) if S > 0 else 0.0
+    w = e / e.sum()
+    rows: list[FieldSensitivity] = []
+    volumes: list[float] = []
+    base_volume = springs_volume(p.geometry.spoke, p.design.wheel.n_spokes)
+    for pert in perturbations:
+        stencil: list[tuple[float, BeamModel, float]] = []
+        dvol = 0.0
+        for t, dsg, wt in pert.points:
+            if dsg is None:
+                stencil.append((t, model, wt))
+                dvol += wt * base_volume
+                continue
+            mdl, spk = model_of(dsg, p)
+            stencil.append((t, mdl, wt))
+            dvol += wt * springs_volume(spk, dsg.wheel.n_spokes)
+        volumes.append(dvol / pert.h)
+        dK, dtr, dsig = [], [], []
+        for f, s in zip(factors, sols, strict=True):
+            der = f.derivative(stencil, pert.h)
+            a, F = float(s.z[0]), float(s.z_force[0])
+            dK.append((der.dzf[0] * a - F * der.dz[0]) / a**2)
+            dtr.append(der.dz[0])
+            dsig.append(der.dsigma)
+        dS = float(dsig[ia][k_sp, i_node])
+        dks = float(w @ np.concatenate([d.ravel() for d in dsig]))
+        rows.append(FieldSensitivity(pert.name, pert.unit, math.nan, pert.h,
+                                     np.array(dK), np.array(dtr), dS, dks,
+                                     len(pert.points) == 3, dsig))
+    info = {"sigma": sigma, "active": (ia, k_sp, i_node), "ks": ks, "dvolume": volumes}
+    return rows, info
+
+
+def sensitivities(design: Design, fields: Sequence[str] | None = None, *,
+                  ks_parameter: float = KS_PARAMETER, relative_step: float = RELATIVE_STEP,
+                  prepared: Prepared | None = None) -> Sensitivities:
+    """The sensitivity table of ``design`` (beam solver, the design's mesh and load angles):
+    dK/dfield at every load angle, d(travel)/dfield, and the peak stress's derivatives, for
+    ``fields`` (thesis names or dotted fields; default :data:`DEFAULT_FIELDS` without the
+    heights the design ties to another station). See the module docstring for the method."""
+    from inwheel.solvers.beam import prepare
+
+    if not (ks_parameter > 0 and math.isfinite(ks_parameter)):
+        raise InputError(f"must be a positive number, got {ks_parameter!r}", "ks_parameter")
+    p = prepared or prepare(design)
+    if fields is None:
+        tied = {st for st, _ in design.spoke.heights.ties}
+        names = [f for f in DEFAULT_FIELDS if not (f.startswith("spoke.heights.")
+                                                    and f.rsplit(".")[-1] in tied)]
+    else:
+        names = list(dict.fromkeys(canonical(f) for f in fields))
+    for f in names:
+        if f.startswith("spoke.heights.") and f.rsplit(".")[-1] in dict(
+                design.spoke.heights.ties):
+            raise InputError(f"{f} is tied to another station in the design; take the "
+                             "sensitivity of its source", "fields")
+    resp, sols = solve_angles(p)
+    t0 = time.perf_counter()
+    perts = [field_perturbation(design, f, relative_step) for f in names]
+    rows, info = gradient(p, sols, perts, ks_parameter)
+    rows = [replace(r, value=field_value(design, r.field)) for r in rows]
+    ia, k_sp, i_node = info["active"]
+    return Sensitivities(resp, tuple(rows), float(info["ks"]), ks_parameter, ia, k_sp, i_node,
+                         time.perf_counter() - t0)
+
+
+from inwheel.sensitivity import _kernels as _sk  # noqa: E402  (numba: loaded on first use)
+
+__all__ = ["DEFAULT_FIELDS", "FIELD_UNITS", "FieldSensitivity", "Perturbation",
+           "Sensitivities", "field_perturbation", "gradient", "sensitivities", "solve_angles"]
