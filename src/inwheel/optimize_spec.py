@@ -14,7 +14,7 @@ from inwheel import schema
 from inwheel.errors import InputError
 from inwheel.schema import Field
 
-AlgorithmName = Literal["anneal", "cmaes", "de"]
+AlgorithmName = Literal["anneal", "cmaes", "de", "gradient"]
 Objective = Literal["thesis", "stress", "mass", "fluctuation"]
 OptionValue = bool | int | float | str | tuple[Any, ...]
 

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from inwheel.design import load_design
-from inwheel.sensitivity import DEFAULT_FIELDS, field_value, sensitivities
+from inwheel.sensitivity import default_fields, field_value, sensitivities
 from inwheel.solvers.beam import analyze_prepared, prepare
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -54,10 +54,6 @@ def _reference(d, field):
     return tuple((4 * y - x) / 3 for x, y in zip(a, b, strict=True))
 
 
-def _fields(d):
-    tied = {st for st, _ in d.spoke.heights.ties}
-    return [f for f in DEFAULT_FIELDS
-            if not (f.startswith("spoke.heights.") and f.rsplit(".")[-1] in tied)]
 
 
 def _check(which, hub, fields):
@@ -89,7 +85,7 @@ def test_sensitivities_match_finite_differences(which, hub):
 @pytest.mark.parametrize("which", ["fixed", "revolute"])
 @pytest.mark.parametrize("hub", ["locked", "free"])
 def test_sensitivities_every_field(which, hub):
-    worst = _check(which, hub, _fields(_design(which, hub, "")))
+    worst = _check(which, hub, default_fields(_design(which, hub, "")))
     print(which, hub, {k: f"{v:.1e}" for k, v in worst.items()})
 
 

@@ -26,6 +26,9 @@ class Algorithm(ABC):
     """Minimizer over the unit box with ask/tell."""
 
     name: str = ""
+    #: True: every point asked is evaluated with its derivatives (``Evaluation.derivatives``)
+    #: and told through :meth:`tell_evaluations`
+    wants_gradient: bool = False
 
     def __init__(self, n: int, start: FloatArray, seed: int,
                  options: Mapping[str, Any] | None = None) -> None:
@@ -41,6 +44,11 @@ class Algorithm(ABC):
     @abstractmethod
     def tell(self, points: FloatArray, costs: FloatArray) -> None:
         """The costs (k,) of the batch last asked (same order)."""
+
+    def tell_evaluations(self, points: FloatArray, evaluations: Any) -> None:
+        """The evaluation records of the batch last asked (same order); the default tells
+        their costs."""
+        self.tell(points, np.array([e.cost for e in evaluations], dtype=float))
 
     @property
     def stopped(self) -> str | None:
@@ -96,7 +104,15 @@ REGISTRY: dict[str, str] = {
     "anneal": "inwheel.optimize.anneal:AdaptiveAnnealing",
     "cmaes": "inwheel.optimize.cmaes:CMAES",
     "de": "inwheel.optimize.de:DifferentialEvolution",
+    "gradient": "inwheel.optimize.gradient:GradientAlgorithm",
 }
+#: the algorithms whose evaluations carry derivatives (``Algorithm.wants_gradient``)
+GRADIENT_ALGORITHMS = frozenset({"gradient"})
+
+
+def wants_gradient(name: str) -> bool:
+    """Whether algorithm ``name`` needs the derivatives with every evaluation."""
+    return name in GRADIENT_ALGORITHMS
 
 
 def make_algorithm(name: str, n: int, start: FloatArray, seed: int,

@@ -29,7 +29,7 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -114,6 +114,7 @@ class Evaluation:
     volume_mm3: float = math.nan
     wall_s: float = 0.0
     reached: bool = False
+    derivatives: Any = None  # gradient algorithms: optimize.gradient.Derivatives
 
     @property
     def mean_stiffness_N_per_mm(self) -> float:
@@ -123,8 +124,16 @@ class Evaluation:
 
 def evaluate(problem: Problem, u: FloatArray, index: int = -1) -> Evaluation:
     """Evaluate the design at unit-box point ``u``: beam solve at every load angle (no curve,
-    no torsion), then the cost. Never raises for a bad design: returns a penalized record."""
+    no torsion), then the cost. Never raises for a bad design: returns a penalized record.
+    A gradient algorithm's problem also gets the derivatives
+    (:func:`inwheel.optimize.gradient.evaluate_with_gradient`)."""
+    from inwheel.optimize.algorithm import wants_gradient
     from inwheel.solvers import get_solver
+
+    if wants_gradient(problem.algorithm):
+        from inwheel.optimize.gradient import evaluate_with_gradient
+
+        return evaluate_with_gradient(problem, u, index)
 
     t0 = time.perf_counter()
     u = np.asarray(u, dtype=float)

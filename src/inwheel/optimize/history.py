@@ -60,6 +60,12 @@ CREATE TABLE evaluations (
 CREATE TABLE sessions (id INTEGER PRIMARY KEY, started_at REAL NOT NULL, ended_at REAL,
                        wall_s REAL, reason TEXT, runner TEXT NOT NULL);
 """
+# a gradient algorithm's evaluations: their derivatives (JSON, optimize.gradient.Derivatives),
+# gradient norm and the step from the previous evaluation (unit box); created on first use,
+# so stores without gradients are unchanged
+_GRADIENTS_DDL = """CREATE TABLE IF NOT EXISTS gradients (
+    idx INTEGER PRIMARY KEY, derivatives TEXT NOT NULL, gradient_norm REAL NOT NULL,
+    step REAL NOT NULL)"""
 
 
 @dataclass(frozen=True)
@@ -436,6 +442,15 @@ class RunStore:
              ev.status, ev.reason, json.dumps([float(k) for k in ev.stiffness_N_per_mm]),
              _none(ev.max_stress_MPa), _none(ev.fluctuation), _none(ev.volume_mm3),
              float(ev.wall_s), int(ev.reached), time.time(), self.session or 0))
+        if ev.derivatives is not None:
+            self._con.execute(_GRADIENTS_DDL)
+            prev = self._con.execute("SELECT u FROM evaluations WHERE idx = ?",
+                                     (ev.index - 1,)).fetchone()
+            step = float(np.linalg.norm(u - np.frombuffer(prev[0], dtype="<f8"))) \
+                if prev is not None and len(prev[0]) == u.nbytes else 0.0
+            self._con.execute("INSERT INTO gradients VALUES (?, ?, ?, ?)",
+                              (ev.index, json.dumps(ev.derivatives.to_json()),
+                               ev.derivatives.gradient_norm, step))
 
     def count(self) -> int:
         return int(self._con.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0])
@@ -472,12 +487,35 @@ class RunStore:
                           _real(self, what, "wall_s", wall), bool(reached))
 
     def evaluations(self) -> Iterator[Evaluation]:
-        """Every stored evaluation in index order."""
+        """Every stored evaluation in index order (with its derivatives where stored)."""
+        grads = self.gradients()
         for r in self._query("evaluations",
                              "SELECT idx, u, x, cost, status, reason, stiffness, max_stress, "
                              "fluctuation, volume, wall_s, reached FROM evaluations "
                              "ORDER BY idx"):
-            yield self._row(r)
+            ev = self._row(r)
+            if ev.index in grads:
+                from dataclasses import replace
+
+                from inwheel.optimize.gradient import Derivatives
+
+                try:
+                    der = Derivatives.from_json(json.loads(grads[ev.index][0]), ev.u.size)
+                except (ValueError, KeyError, TypeError) as exc:
+                    raise self._damaged(f"evaluation {ev.index}: its derivatives cannot be "
+                                        f"read ({exc})") from None
+                ev = replace(ev, derivatives=der)
+            yield ev
+
+    def gradients(self) -> dict[int, tuple[str, float, float]]:
+        """{index: (derivatives JSON, gradient norm, step)} of the evaluations that have
+        derivatives (a gradient algorithm's run); empty otherwise."""
+        tables = {r[0] for r in self._con.execute(
+            "SELECT name FROM sqlite_master WHERE type='table'")}
+        if "gradients" not in tables:
+            return {}
+        return {int(a): (str(b), float(c), float(d)) for a, b, c, d in self._query(
+            "gradients", "SELECT idx, derivatives, gradient_norm, step FROM gradients")}
 
     def finished_at(self) -> list[tuple[int, float, int]]:
         """(index, finished_at unix time, session) of every evaluation."""

@@ -465,7 +465,7 @@ def run(problem: Problem, store: RunStore | None = None, executor: Executor | No
                 reason = term.reason(len(done), best.cost if best else math.inf, reached) \
                     or "evaluation budget spent"
                 break
-            algo.tell(U, np.array([e.cost for e in results if e is not None]))
+            algo.tell_evaluations(U, [e for e in results if e is not None])
             idx += k
     except KeyboardInterrupt:
         if store is not None:

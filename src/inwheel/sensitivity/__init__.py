@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -102,55 +102,63 @@ def field_value(design: Design, f: str) -> float:
     return float(obj)
 
 
-def step_for(value: float, relative: float = RELATIVE_STEP) -> float:
-    """The finite-difference step of the residual: ``relative`` · max(|value|, 1)."""
-    return relative * max(abs(value), 1.0)
+def step_for(value: float, relative: float = RELATIVE_STEP, unit: str = "mm") -> float:
+    """The finite-difference step of the residual: ``relative`` · max(|value|, scale), the
+    scale 1 in the field's unit (30 for an angle in degrees: a step of 1e-6 degree moves the
+    nodes by ~1e-6 mm, where the stresses' round-off shows)."""
+    return relative * max(abs(value), 30.0 if unit == "deg" else 1.0)
 
 
 # ------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Perturbation:
-    """One direction of differentiation as a difference stencil: ``points`` of (offset t in
-    units of ``h``, the design at p + t·h or None for the base design, weight w); the
-    derivative of f is Σ w·f(p + t·h) / h. Central: t = ±1, w = ±1/2; one-sided where the
-    design is at a limit of its field (t = 0, 1, 2; w = −3/2, 2, −1/2): both second order."""
+    """One direction of differentiation: ``make(v)`` the design at value v of the direction,
+    ``value`` the base value, ``h`` the step. :func:`gradient` differences the residual by a
+    stencil of offsets t (designs at value + t·h) with weights w, derivative Σ w·f / h:
+    central (t = ±1, w = ±1/2) where both sides are valid designs, else one-sided where the
+    design is at a limit of the field (t = 0, 1, 2; w = −3/2, 2, −1/2): both second order."""
 
     name: str
     unit: str
-    points: tuple[tuple[float, Design | None, float], ...]
+    make: Callable[[float], Design]
+    value: float
     h: float
-
-
-def _stencil(design: Design, f: str, v: float, h: float
-             ) -> tuple[tuple[float, Design | None, float], ...]:
-    from inwheel.errors import GeometryError
-
-    def at(x: float) -> Design | None:
-        try:
-            d = design.with_changes(**{f: x})
-            build_spoke(d)  # the spring must exist there
-            return d
-        except (GeometryError, InputError):
-            return None
-
-    lo, hi = at(v - h), at(v + h)
-    if lo is not None and hi is not None:
-        return ((-1.0, lo, -0.5), (1.0, hi, 0.5))
-    if hi is not None and (h2 := at(v + 2 * h)) is not None:
-        return ((0.0, None, -1.5), (1.0, hi, 2.0), (2.0, h2, -0.5))
-    if lo is not None and (l2 := at(v - 2 * h)) is not None:
-        return ((0.0, None, 1.5), (-1.0, lo, -2.0), (-2.0, l2, 0.5))
-    raise InputError(f"the design is invalid on both sides of {f} = {v:g} (step {h:g}): no "
-                     "derivative", "fields")
 
 
 def field_perturbation(design: Design, f: str, relative: float = RELATIVE_STEP
                        ) -> Perturbation:
     """The perturbation of field ``f`` (canonical); a height tied in the design carries its
     tie along (the derivative is that of the design's own parametrization)."""
+    from inwheel.design import RELAXED
+
     v = field_value(design, f)
-    h = step_for(v, relative)
-    return Perturbation(f, FIELD_UNITS[f], _stencil(design, f, v, h), h)
+    if f in ("spoke.slope_rim", "spoke.slope_hub") and v == RELAXED:
+        raise InputError(f"{f} is the relaxed end ({RELAXED:g}), not a slope: it has no "
+                         "derivative", "fields")
+    h = step_for(v, relative, FIELD_UNITS[f])
+    return Perturbation(f, FIELD_UNITS[f], lambda x: design.with_changes(**{f: x}), v, h)
+
+
+def _model_stencil(pert: Perturbation, p: Prepared
+                   ) -> tuple[list[tuple[float, BeamModel | None, Spoke | None, float]], bool]:
+    """[(t, model or None for the base, spring, w)] and whether it is one-sided."""
+    from inwheel.errors import GeometryError
+
+    def at(t: float) -> tuple[BeamModel, Spoke] | None:
+        try:
+            return model_of(pert.make(pert.value + t * pert.h), p)
+        except (GeometryError, InputError):
+            return None
+
+    lo, hi = at(-1.0), at(1.0)
+    if lo is not None and hi is not None:
+        return [(-1.0, *lo, -0.5), (1.0, *hi, 0.5)], False
+    for sgn, one in ((1.0, hi), (-1.0, lo)):
+        if one is not None and (two := at(2.0 * sgn)) is not None:
+            return [(0.0, None, None, -1.5 * sgn), (sgn, *one, 2.0 * sgn),
+                    (2.0 * sgn, *two, -0.5 * sgn)], True
+    raise InputError(f"the design is invalid on both sides of {pert.name} = {pert.value:g} "
+                     f"(step {pert.h:g}): no derivative", "fields")
 
 
 def section_only(base: Design, other: Design) -> bool:
@@ -168,10 +176,26 @@ def model_of(design: Design, base: Prepared) -> tuple[BeamModel, Spoke]:
     if section_only(base.design, design):
         law = HeightLaw(design.spoke.heights.resolved(), b_spoke.height.fr_dp)
         spoke = replace(b_spoke, height=law, width=design.wheel.width)
-    else:
-        spoke = build_spoke(design)
+        return _section_model(base.model, spoke, design), spoke
+    spoke = build_spoke(design)
     return (build_beam_model(spoke, design.material, design.mesh.elements, design.mesh.shear),
             spoke)
+
+
+def _section_model(m: BeamModel, spoke: Spoke, design: Design) -> BeamModel:
+    """``m`` with the sections of ``spoke`` and ``design.material`` (same nodes): what
+    :func:`inwheel.beam.model.build_beam_model` gives without re-meshing the centerline."""
+    from inwheel.beam.model import SHEAR_COEFFICIENT, local_coefficients
+
+    s_mid = 0.5 * (m.s[:-1] + m.s[1:])
+    H = spoke.height_at(s_mid)
+    B = spoke.width
+    E, G = design.material.E, design.material.G
+    EA, EI = E * B * H, E * B * H**3 / 12.0
+    GAs = G * SHEAR_COEFFICIENT * B * H if design.mesh.shear else np.full_like(H, np.inf)
+    ka, kb11, kb12 = local_coefficients(m.L0, EA, EI, GAs)
+    return replace(m, EA=EA, EI=EI, GAs=GAs, H=H, B=B, H_nodes=spoke.height_at(m.s), ka=ka,
+                   kb11=kb11, kb12=kb12)
 
 
 # ------------------------------------------------------------------------------------------
@@ -360,17 +384,14 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
     rows: list[FieldSensitivity] = []
     volumes: list[float] = []
     base_volume = springs_volume(p.geometry.spoke, p.design.wheel.n_spokes)
+    nsp = p.design.wheel.n_spokes
     for pert in perturbations:
+        points, one_sided = _model_stencil(pert, p)
         stencil: list[tuple[float, BeamModel, float]] = []
         dvol = 0.0
-        for t, dsg, wt in pert.points:
-            if dsg is None:
-                stencil.append((t, model, wt))
-                dvol += wt * base_volume
-                continue
-            mdl, spk = model_of(dsg, p)
-            stencil.append((t, mdl, wt))
-            dvol += wt * springs_volume(spk, dsg.wheel.n_spokes)
+        for t, mdl, spk, wt in points:
+            stencil.append((t, model if mdl is None else mdl, wt))
+            dvol += wt * (base_volume if spk is None else springs_volume(spk, nsp))
         volumes.append(dvol / pert.h)
         dK, dtr, dsig = [], [], []
         for f, s in zip(factors, sols, strict=True):
@@ -383,9 +404,20 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
         dks = float(w @ np.concatenate([d.ravel() for d in dsig]))
         rows.append(FieldSensitivity(pert.name, pert.unit, math.nan, pert.h,
                                      np.array(dK), np.array(dtr), dS, dks,
-                                     len(pert.points) == 3, dsig))
+                                     one_sided, dsig))
     info = {"sigma": sigma, "active": (ia, k_sp, i_node), "ks": ks, "dvolume": volumes}
     return rows, info
+
+
+def default_fields(design: Design) -> list[str]:
+    """:data:`DEFAULT_FIELDS` without the heights the design ties to another station and the
+    relaxed end slopes (no value to differentiate)."""
+    from inwheel.design import RELAXED
+
+    tied = {st for st, _ in design.spoke.heights.ties}
+    return [f for f in DEFAULT_FIELDS
+            if not (f.startswith("spoke.heights.") and f.rsplit(".")[-1] in tied)
+            and not (f.startswith("spoke.slope_") and field_value(design, f) == RELAXED)]
 
 
 def sensitivities(design: Design, fields: Sequence[str] | None = None, *,
@@ -401,9 +433,7 @@ def sensitivities(design: Design, fields: Sequence[str] | None = None, *,
         raise InputError(f"must be a positive number, got {ks_parameter!r}", "ks_parameter")
     p = prepared or prepare(design)
     if fields is None:
-        tied = {st for st, _ in design.spoke.heights.ties}
-        names = [f for f in DEFAULT_FIELDS if not (f.startswith("spoke.heights.")
-                                                    and f.rsplit(".")[-1] in tied)]
+        names = default_fields(design)
     else:
         names = list(dict.fromkeys(canonical(f) for f in fields))
     for f in names:
@@ -424,4 +454,4 @@ def sensitivities(design: Design, fields: Sequence[str] | None = None, *,
 from inwheel.sensitivity import _kernels as _sk  # noqa: E402  (numba: loaded on first use)
 
 __all__ = ["DEFAULT_FIELDS", "FIELD_UNITS", "FieldSensitivity", "Perturbation",
-           "Sensitivities", "field_perturbation", "gradient", "sensitivities", "solve_angles"]
+           "Sensitivities", "default_fields", "field_perturbation", "gradient", "sensitivities", "solve_angles"]

@@ -1,0 +1,388 @@
+"""Gradient-based optimization behind the ask/tell interface: the evaluation with derivatives,
+and the ``gradient`` algorithm (scipy's least_squares, SLSQP or trust-constr in a helper
+thread, multi-start from a Sobol set).
+
+Evaluation. :func:`evaluate_with_gradient` is :func:`inwheel.optimize.cost.evaluate` plus the
+design sensitivities of every free variable (:mod:`inwheel.sensitivity`, one factorization per
+load angle, ties carried along): the cost's gradient in the unit box, and the pieces each
+method needs (:class:`Derivatives`): the thesis cost's residual vector
+r = (K_i − K_d, √C·q) with q = (S/S_d − 1) ln(S/S_d + 2) (cost = Σ r²) and its Jacobian; the
+constrained forms' objective f and constraints g ≥ 0 (K_i within tol·K_d on both sides,
+S ≤ S_d), scaled by K_d and S_d, with their Jacobians. The peak stress enters through its
+subgradient at the active node (the cost and "targets met" are defined by the true maximum;
+the KS aggregate is in the sensitivity table). An invalid or failed point keeps the penalty
+cost penalty·(1 + d²) and gets that function's gradient (pointing back to the start design).
+
+Algorithm (``algorithm = "gradient"``), options in ``[optimize.options]``:
+
+- ``method``: ``"auto"`` (default), ``"least_squares"``, ``"SLSQP"``, ``"trust-constr"``.
+  auto is least_squares (scipy's trust-region reflective with the exact Jacobian: the thesis
+  cost is a sum of squares, so Gauss–Newton curvature comes free and converges in a few
+  iterations where a quasi-Newton method spends tens) for the thesis objective, SLSQP (real
+  constraints with their gradients, the cheapest constrained method here) for the
+  constrained forms;
+- ``starts``: starts (default 4): the start design, then a scrambled Sobol set (seeded);
+- ``max_evaluations``: per start (default 60); ``tolerance``: scipy's ftol/xtol (default 1e-10).
+
+Each start ends when scipy converges; the next start begins unless the runner stopped the
+run (budget, targets met). The algorithm is deterministic in its seed and the told values, so
+a run resumes by replay like the others: the run store keeps every evaluation's derivatives
+(:mod:`inwheel.optimize.history`, with the gradient norm and the step from the previous
+point).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import queue
+import threading
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from inwheel.errors import ConvergenceError, InputError
+from inwheel.optimize.algorithm import Algorithm, FloatArray
+from inwheel.optimize.cost import (
+    Evaluation,
+    Status,
+    meets_targets,
+    objective_cost,
+    penalty_cost,
+)
+from inwheel.optimize.problem import Problem, springs_volume
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Derivatives:
+    """The derivatives of one evaluation, all with respect to the unit-box point u (n,).
+    ``cost_gradient`` (n,); ``residuals`` (m,) and ``residual_jacobian`` (m, n): the thesis
+    cost as Σ r² (empty for the constrained forms); ``objective`` and
+    ``objective_gradient`` (n,): f of a constrained form (the cost for thesis);
+    ``constraints`` (c,) g ≥ 0 and ``constraint_jacobian`` (c, n)."""
+
+    cost_gradient: FloatArray
+    residuals: FloatArray
+    residual_jacobian: FloatArray
+    objective: float
+    objective_gradient: FloatArray
+    constraints: FloatArray
+    constraint_jacobian: FloatArray
+
+    @property
+    def gradient_norm(self) -> float:
+        return float(np.linalg.norm(self.cost_gradient))
+
+    def to_json(self) -> dict[str, Any]:
+        def a(v: FloatArray) -> Any:
+            return np.asarray(v, dtype=float).tolist()
+
+        return {"cost_gradient": a(self.cost_gradient), "residuals": a(self.residuals),
+                "residual_jacobian": a(self.residual_jacobian), "objective": self.objective,
+                "objective_gradient": a(self.objective_gradient),
+                "constraints": a(self.constraints),
+                "constraint_jacobian": a(self.constraint_jacobian)}
+
+    @staticmethod
+    def from_json(d: Mapping[str, Any], n: int) -> Derivatives:
+        def a(k: str, shape: tuple[int, ...]) -> FloatArray:
+            v = np.asarray(d[k], dtype=float)
+            return v.reshape(shape) if v.size else np.zeros(shape)
+
+        m, c = len(d["residuals"]), len(d["constraints"])
+        return Derivatives(a("cost_gradient", (n,)), a("residuals", (m,)),
+                           a("residual_jacobian", (m, n)), float(d["objective"]),
+                           a("objective_gradient", (n,)), a("constraints", (c,)),
+                           a("constraint_jacobian", (c, n)))
+
+
+def _penalty_derivatives(problem: Problem, u: FloatArray, cost: float) -> Derivatives:
+    start = np.asarray(problem.start)
+    g = 2.0 * problem.cost.penalty * (u - start)
+    n = problem.n
+    r0 = math.sqrt(cost)
+    if problem.cost.objective == "thesis":
+        return Derivatives(g, np.array([r0]), (g / (2.0 * r0))[None, :], cost, g,
+                           np.zeros(0), np.zeros((0, n)))
+    # a constrained form: the penalty as the objective, the constraints violated by one
+    return Derivatives(g, np.zeros(0), np.zeros((0, n)), cost, g, np.array([-1.0]),
+                       np.zeros((1, n)))
+
+
+def _variable_design(problem: Problem, x: FloatArray, j: int, value: float) -> Any:
+    xx = np.array(x, dtype=float)
+    xx[j] = value
+    return problem.design.with_changes(**problem.changes(xx))
+
+
+def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> Evaluation:
+    """:func:`inwheel.optimize.cost.evaluate` with the derivatives (``derivatives``) of the
+    cost, residuals, objective and constraints with respect to u. Never raises for a bad
+    design: a penalized record with the penalty's gradient."""
+    from dataclasses import replace
+
+    from inwheel.sensitivity import (
+        FIELD_UNITS,
+        RELATIVE_STEP,
+        Perturbation,
+        gradient,
+        solve_angles,
+        step_for,
+    )
+    from inwheel.solvers import get_solver
+
+    t0 = time.perf_counter()
+    u = np.asarray(u, dtype=float)
+    x = problem.to_real(u)
+    spec = problem.cost
+
+    def bad(status: Status, reason: str) -> Evaluation:
+        c = penalty_cost(u, np.asarray(problem.start), spec)
+        return Evaluation(index, u, x, c, status, reason, wall_s=time.perf_counter() - t0,
+                          derivatives=_penalty_derivatives(problem, u, c))
+
+    try:
+        design = problem.design_at(u)
+        prepared = get_solver("beam").prepare(design)
+    except InputError as exc:
+        return bad("invalid", str(exc))
+    try:
+        resp, sols = solve_angles(prepared)
+    except ConvergenceError as exc:
+        return bad("failed", f"solve did not converge: {exc}")
+    except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+        return bad("failed", f"{type(exc).__name__}: {exc}")
+    K = np.asarray(resp.stiffness_N_per_mm, dtype=float)
+    S = float(resp.max_stress_MPa)
+    if not (np.all(np.isfinite(K)) and math.isfinite(S)) or np.any(K <= 0):
+        return bad("failed", f"non-physical result (K = {K.tolist()}, S = {S})")
+    volume = springs_volume(prepared.geometry.spoke, design.wheel.n_spokes)
+    fl = float(resp.fluctuation)
+    c = objective_cost(K, S, fl, volume, spec)
+    if not math.isfinite(c):
+        return bad("failed", f"non-finite cost {c}")
+    # derivatives along every variable (ties follow through Problem.changes)
+    perts = []
+    span = problem.upper - problem.lower
+    try:
+        for j, v in enumerate(problem.variables):
+            h = step_for(float(x[j]), RELATIVE_STEP, FIELD_UNITS.get(v.field, "mm"))
+            perts.append(Perturbation(
+                v.name, FIELD_UNITS.get(v.field, ""),
+                lambda val, j=j: _variable_design(problem, x, j, val), float(x[j]), h))
+        rows, info = gradient(prepared, sols, perts)
+    except (InputError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+        return bad("failed", f"derivatives: {exc}")
+    dK = np.array([r.dK_N_per_mm_per_unit for r in rows]).T * span      # (angles, n)
+    dS = np.array([r.dS_MPa_per_unit for r in rows]) * span             # (n,)
+    dV = np.array(info["dvolume"]) * span
+    der = _compose(spec, K, S, volume, dK, dS, dV, c)
+    return replace(Evaluation(index, u, x, c, "ok", "", K, S, fl, volume,
+                              time.perf_counter() - t0, meets_targets(K, S, spec)),
+                   derivatives=der)
+
+
+def _compose(spec: Any, K: FloatArray, S: float, volume: float, dK: FloatArray,
+             dS: FloatArray, dV: FloatArray, cost: float) -> Derivatives:
+    kd, sd = spec.target_stiffness_N_per_mm, spec.design_stress_MPa
+    n = dK.shape[1]
+    r = S / sd
+    q = (r - 1.0) * math.log(r + 2.0)
+    dq = (math.log(r + 2.0) + (r - 1.0) / (r + 2.0)) * dS / sd
+    if spec.objective == "thesis":
+        res = np.concatenate([K - kd, [math.sqrt(spec.C) * q]])
+        J = np.vstack([dK, math.sqrt(spec.C) * dq[None, :]])
+        g = 2.0 * J.T @ res
+        return Derivatives(g, res, J, cost, g, np.zeros(0), np.zeros((0, n)))
+    tol = spec.stiffness_tolerance
+    cons = np.concatenate([tol - (K - kd) / kd, tol + (K - kd) / kd, [1.0 - S / sd]])
+    cj = np.vstack([-dK / kd, dK / kd, -dS[None, :] / sd])
+    if spec.objective == "stress":
+        f, df = S / sd, dS / sd
+    elif spec.objective == "mass":
+        f, df = volume / spec.reference_volume_mm3, dV / spec.reference_volume_mm3
+    else:
+        i, k = int(np.argmax(K)), int(np.argmin(K))
+        mean = float(np.mean(K))
+        f = 100.0 * (K[i] - K[k]) / mean
+        df = 100.0 * ((dK[i] - dK[k]) / mean - (K[i] - K[k]) * dK.mean(axis=0) / mean**2)
+    # the cost's gradient: f + ρ (v_K + v_S), the active violation's subgradient
+    g = df.copy()
+    dev = np.abs(K - kd) / kd
+    ia = int(np.argmax(dev))
+    if dev[ia] - tol > 0:
+        g += spec.penalty_weight * np.sign(K[ia] - kd) * dK[ia] / kd
+    if S / sd - 1.0 > 0:
+        g += spec.penalty_weight * dS / sd
+    return Derivatives(g, np.zeros(0), np.zeros((0, n)), f, df, cons, cj)
+
+
+# ------------------------------------------------------------------------------------------
+class _Stop(Exception):
+    pass
+
+
+METHODS = ("auto", "least_squares", "SLSQP", "trust-constr")
+
+
+class GradientAlgorithm(Algorithm):
+    """Gradient-based local search from several starts (see the module docstring)."""
+
+    name = "gradient"
+    wants_gradient = True
+
+    def __init__(self, n: int, start: FloatArray, seed: int,
+                 options: Mapping[str, Any] | None = None) -> None:
+        super().__init__(n, start, seed, options)
+        self._check_options({"method", "starts", "max_evaluations", "tolerance"})
+        m = self.options.get("method", "auto")
+        if m not in METHODS:
+            raise InputError(f"must be one of {', '.join(METHODS)}, got {m!r}",
+                             "optimize.options.method")
+        self.method = str(m)
+        self.starts = self._option("starts", 4, int)
+        self.max_evaluations = self._option("max_evaluations", 60, int)
+        self.tolerance = self._option("tolerance", 1e-10, lo=0.0, lo_open=True)
+        self._to_caller: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=1)
+        self._to_scipy: queue.Queue[Any] = queue.Queue(maxsize=1)
+        self._thread: threading.Thread | None = None
+        self._pending: tuple[str, Any] | None = None
+        self._stopped: str | None = None
+
+    def start_points(self) -> FloatArray:
+        """The start design, then a scrambled Sobol set of ``starts − 1`` points."""
+        pts = [self.start]
+        if self.starts > 1:
+            from scipy.stats import qmc
+
+            m = max(0, math.ceil(math.log2(self.starts - 1)))
+            sob = qmc.Sobol(self.n, scramble=True, rng=np.random.default_rng(self.seed))
+            pts.extend(sob.random_base2(m)[: self.starts - 1])
+        return np.array(pts)
+
+    # the scipy side -----------------------------------------------------------------------
+    def _request(self, x: FloatArray) -> Evaluation:
+        u = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
+        key = u.tobytes()
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        self._to_caller.put(("ask", u[None, :]))
+        reply = self._to_scipy.get()
+        if reply is None:
+            raise _Stop
+        self._cache = (key, reply)
+        return reply
+
+    def _der(self, e: Evaluation) -> Derivatives:
+        d = e.derivatives
+        assert isinstance(d, Derivatives)
+        return d
+
+    def _main(self) -> None:
+        from scipy.optimize import least_squares, minimize
+
+        self._cache: tuple[bytes, Evaluation] | None = None
+        try:
+            for k, x0 in enumerate(self.start_points()):
+                e0 = self._request(x0)
+                d0 = self._der(e0)
+                method = self.method
+                if method == "auto":
+                    method = "least_squares" if d0.residuals.size and \
+                        not d0.constraints.size else "SLSQP"
+                if method == "least_squares" and not d0.residuals.size:
+                    raise InputError("least_squares needs the thesis objective (a sum of "
+                                     "squares); use SLSQP or trust-constr",
+                                     "optimize.options.method")
+                tol = self.tolerance
+                if method == "least_squares":
+                    def fun(x: FloatArray) -> FloatArray:
+                        return self._der(self._request(x)).residuals
+
+                    def jac(x: FloatArray) -> FloatArray:
+                        return self._der(self._request(x)).residual_jacobian
+
+                    res = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method="trf",
+                                        ftol=tol, xtol=tol, gtol=tol,
+                                        max_nfev=self.max_evaluations)
+                else:
+                    def f(x: FloatArray) -> float:
+                        return self._der(self._request(x)).objective
+
+                    def df(x: FloatArray) -> FloatArray:
+                        return self._der(self._request(x)).objective_gradient
+
+                    cons: Sequence[dict[str, Any]] = []
+                    if d0.constraints.size:
+                        cons = [{"type": "ineq",
+                                 "fun": lambda x: self._der(self._request(x)).constraints,
+                                 "jac": lambda x: self._der(self._request(x))
+                                 .constraint_jacobian}]
+                    opts: dict[str, Any] = {"maxiter": self.max_evaluations}
+                    if method == "SLSQP":
+                        opts["ftol"] = tol
+                    else:
+                        opts["xtol"] = tol
+                        opts["gtol"] = tol
+                    res = minimize(f, x0, jac=df, bounds=[(0.0, 1.0)] * self.n,
+                                   constraints=cons, method=method, options=opts)
+                log.info("gradient start %d (%s): %s", k, method, res.message)
+            self._to_caller.put(("done", f"{self.starts} start(s) converged or ended"))
+        except _Stop:
+            pass
+        except BaseException as exc:  # report scipy's errors to the caller
+            self._to_caller.put(("error", exc))
+
+    def _next(self) -> None:
+        kind, payload = self._to_caller.get()
+        if kind == "error":
+            self._stopped = f"error: {payload}"
+            raise payload
+        if kind == "done":
+            self._stopped = str(payload)
+            self._pending = None
+        else:
+            self._pending = (kind, payload)
+
+    # ask / tell ---------------------------------------------------------------------------
+    def ask(self) -> FloatArray:
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._main, name="inwheel-gradient",
+                                            daemon=True)
+            self._thread.start()
+            self._next()
+        if self._pending is None:
+            raise RuntimeError("the gradient algorithm has ended")
+        return np.asarray(self._pending[1], dtype=float)
+
+    def tell(self, points: FloatArray, costs: FloatArray) -> None:
+        raise InputError("the gradient algorithm needs the evaluations with their "
+                         "derivatives: tell_evaluations", "optimize.algorithm")
+
+    def tell_evaluations(self, points: FloatArray, evaluations: Sequence[Evaluation]) -> None:
+        if self._pending is None:
+            raise RuntimeError("tell() without ask()")
+        e = evaluations[0]
+        if e.derivatives is None:
+            raise InputError(f"evaluation {e.index} has no derivatives (a store written by "
+                             "another algorithm?)", "--resume")
+        self._pending = None
+        self._to_scipy.put(e)
+        self._next()
+
+    @property
+    def stopped(self) -> str | None:
+        return self._stopped
+
+    def close(self) -> None:
+        if self._thread is not None and self._thread.is_alive():
+            if self._pending is not None:
+                self._pending = None
+                self._to_scipy.put(None)
+            self._thread.join(timeout=10)
+        self._thread = None
