@@ -46,7 +46,13 @@ def register(sub: Any) -> None:
     p.add_argument("--no-curve", action="store_true", help="skip the force–travel curve")
     p.add_argument("--json", metavar="FILE", help="write the results as JSON")
     p.add_argument("--plot", metavar="FILE", help="write the picture (.png, .svg, .pdf)")
-    p.set_defaults(func=cmd_analyze, field_flags={"solver": "--solver"})
+    p.add_argument("--sensitivities", nargs="?", const="", default=None, metavar="FIELDS",
+                   help="also print dK/dfield at every load angle and dS/dfield (beam "
+                        "solver; comma list of fields or thesis names, default: every "
+                        "continuous field of the shape) and write them to the JSON "
+                        "(sensitivities)")
+    p.set_defaults(func=cmd_analyze, field_flags={"solver": "--solver",
+                                                   "fields": "--sensitivities"})
 
     p = sub.add_parser(
         "import", help="convert the thesis program's parameter files to a design file",
@@ -166,8 +172,20 @@ def cmd_analyze(args: argparse.Namespace) -> int:
         if isinstance(getattr(solver, "progress", None), ProgressLine):
             getattr(solver, "progress").end()  # noqa: B009
     print_response(resp)
+    out = resp.to_json()
+    if args.sensitivities is not None:
+        from inwheel.errors import InputError
+        from inwheel.sensitivity import sensitivities
+
+        if args.solver != "beam":
+            raise InputError("--sensitivities needs the beam solver", "--solver")
+        names = [f.strip() for f in args.sensitivities.split(",") if f.strip()] or None
+        table = sensitivities(prepared.design, names, prepared=prepared)
+        print()
+        print(table.table())
+        out["sensitivities"] = table.to_json()
     if args.json:
-        write_json(args.json, resp.to_json(), "--json")
+        write_json(args.json, out, "--json")
         print(f"wrote {args.json}")
     if args.plot:
         from inwheel.plot import analysis_figure, save_figure

@@ -143,8 +143,9 @@ def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> 
 
     def bad(status: Status, reason: str) -> Evaluation:
         c = penalty_cost(u, np.asarray(problem.start), spec)
+        der = Derivatives.from_json(_penalty_derivatives(problem, u, c).to_json(), len(u))
         return Evaluation(index, u, x, c, status, reason, wall_s=time.perf_counter() - t0,
-                          derivatives=_penalty_derivatives(problem, u, c))
+                          derivatives=der)
 
     try:
         design = problem.design_at(u)
@@ -181,7 +182,9 @@ def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> 
     dK = np.array([r.dK_N_per_mm_per_unit for r in rows]).T * span      # (angles, n)
     dS = np.array([r.dS_MPa_per_unit for r in rows]) * span             # (n,)
     dV = np.array(info["dvolume"]) * span
-    der = _compose(spec, K, S, volume, dK, dS, dV, c)
+    # the arrays as the run store gives them back (C order, from JSON): a replayed run then
+    # feeds scipy bit-identical input (a Fortran-ordered Jacobian takes other BLAS paths)
+    der = Derivatives.from_json(_compose(spec, K, S, volume, dK, dS, dV, c).to_json(), len(u))
     return replace(Evaluation(index, u, x, c, "ok", "", K, S, fl, volume,
                               time.perf_counter() - t0, meets_targets(K, S, spec)),
                    derivatives=der)

@@ -1,0 +1,87 @@
+"""The gradient algorithm: the evaluation's derivatives against finite differences of the
+cost, the constrained form's constraints, a run that meets the targets, and resume by
+replay (the run store keeps the derivatives)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from opt_helpers import small_design
+
+from inwheel.optimize.cost import evaluate
+from inwheel.optimize.gradient import GradientAlgorithm, evaluate_with_gradient
+from inwheel.optimize.history import RunStore
+from inwheel.optimize.problem import problem_from_design
+from inwheel.optimize.runners import resume_run, settings_of, start_run
+
+
+def _problem(**opt):
+    d = small_design(elements=40, angles=3, algorithm="gradient", **opt)
+    return problem_from_design(d)
+
+
+def _fd(prob, u, j, h=1e-4):
+    up, um = u.copy(), u.copy()
+    up[j] += h
+    um[j] -= h
+    return evaluate(replace(prob, algorithm="cmaes"), up), \
+        evaluate(replace(prob, algorithm="cmaes"), um), h
+
+
+@pytest.mark.parametrize("objective", ["thesis", "stress"])
+def test_derivatives_match_finite_differences(objective):
+    prob = _problem(objective=objective)
+    u = np.array(prob.start) * 0.9 + 0.05
+    e = evaluate_with_gradient(prob, u)
+    assert e.status == "ok" and e.derivatives is not None
+    d = e.derivatives
+    ref = evaluate(replace(prob, algorithm="cmaes"), u)
+    assert e.cost == pytest.approx(ref.cost, rel=1e-12)
+    for j in range(prob.n):
+        ep, em, h = _fd(prob, u, j)
+        if objective == "thesis":
+            fd = (ep.cost - em.cost) / (2 * h)
+            assert d.cost_gradient[j] == pytest.approx(fd, rel=1e-4, abs=1e-6 * abs(e.cost))
+            rp = np.concatenate([ep.stiffness_N_per_mm, [0.0]])
+            rm = np.concatenate([em.stiffness_N_per_mm, [0.0]])
+            jac = (rp - rm)[:-1] / (2 * h)
+            assert np.allclose(d.residual_jacobian[:-1, j], jac, rtol=1e-4,
+                               atol=1e-6 * np.abs(jac).max())
+        else:
+            fd = (ep.max_stress_MPa - em.max_stress_MPa) / (2 * h) / 30.0
+            assert d.objective_gradient[j] == pytest.approx(fd, rel=1e-4, abs=1e-8)
+            # the last constraint is 1 - S/S_d
+            assert d.constraint_jacobian[-1, j] == pytest.approx(-fd, rel=1e-4, abs=1e-8)
+
+
+def test_gradient_run_meets_targets_and_resumes(tmp_path):
+    d = small_design(elements=40, angles=3, algorithm="gradient", budget=40)
+    full = start_run(d, tmp_path / "full.db")
+    assert full.first_reached is not None
+    with RunStore.open(tmp_path / "full.db", readonly=True) as st:
+        g = st.gradients()
+    assert len(g) == full.evaluations and all(v[1] >= 0 for v in g.values())
+    # an interrupted run (budget 4) resumed to 40 ends where the uninterrupted one did
+    part = start_run(d, tmp_path / "part.db", evaluations=4)
+    assert part.evaluations == 4
+    res = resume_run(tmp_path / "part.db", evaluations=40)
+    assert res.evaluations == full.evaluations
+    assert np.array_equal(res.best.u, full.best.u) and res.best.cost == full.best.cost
+
+
+def test_start_points_are_seeded_sobol():
+    a = GradientAlgorithm(3, np.full(3, 0.5), 7, {"starts": 5}).start_points()
+    b = GradientAlgorithm(3, np.full(3, 0.5), 7, {"starts": 5}).start_points()
+    assert a.shape == (5, 3) and np.array_equal(a, b) and np.all((a >= 0) & (a <= 1))
+    assert np.array_equal(a[0], np.full(3, 0.5))
+
+
+def test_bad_options_are_named():
+    from inwheel.errors import InputError
+
+    with pytest.raises(InputError, match="one of") as e:
+        GradientAlgorithm(2, np.zeros(2), 1, {"method": "newton"})
+    assert e.value.field == "optimize.options.method"
+    assert "gradient" in settings_of(_problem())["algorithm"]
