@@ -72,6 +72,23 @@ def bench_one(problem: str, algorithm: str, budget: int, workers: int, seed: int
     }
 
 
+def bench_warm(problem: str, seed: int, factor: float, start_design: Any) -> dict[str, Any]:
+    """Re-optimization after the target stiffness changes by ``factor``, warm-started from a
+    previous optimum (``start_design``): one gradient start, no bound checks (the box was
+    checked by the first run)."""
+    t0 = time.perf_counter()
+    kd = start_design.load.target_stiffness
+    d = start_design.with_changes(**{"load.target_stiffness": kd * factor})
+    prob = problem_from_design(d, algorithm="gradient", seed=seed, check_bounds=False)
+    prob = replace(prob, options={**prob.options, "starts": 1},
+                   budget=replace(prob.budget, stop_when_reached=True, wall_s=None,
+                                  evaluations=200))
+    res = run(prob, None)
+    return {"problem": problem, "seed": seed, "factor": factor,
+            "reached": res.first_reached is not None, "evaluations": res.evaluations,
+            "wall_s": time.perf_counter() - t0}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--problems", default="fixed,revolute")
@@ -80,8 +97,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget", type=int, default=3000, help="evaluation cap per run")
     ap.add_argument("--seeds", default="1", help="comma list of seeds, e.g. 1,2,3,4,5")
     ap.add_argument("--json", metavar="FILE")
+    ap.add_argument("--warm", action="store_true",
+                    help="gradient: also re-optimize after K_d ±10 %% from each optimum")
     args = ap.parse_args(argv)
     rows = []
+    warm: list[dict[str, Any]] = []
     # warm the numba caches so the first run does not pay for compilation
     analyze(load_design(PROBLEMS["fixed"]), curve=False, torsion=False)
     grid = itertools.product(args.problems.split(","), args.algorithms.split(","),
@@ -92,6 +112,13 @@ def main(argv: list[str] | None = None) -> int:
             continue          # annealing is sequential: one point per step
         r = bench_one(p, a, args.budget, w, seed)
         rows.append(r)
+        if args.warm and a == "gradient" and r["reached"]:
+            best = load_design(PROBLEMS[p]).with_changes(**r["design"])
+            for f in (0.9, 1.1):
+                warm.append(bench_warm(p, seed, f, best))
+                print(f"  warm K_d x{f}: {warm[-1]['evaluations']} evals "
+                      f"{warm[-1]['wall_s']:.2f} s reached={warm[-1]['reached']}",
+                      file=sys.stderr, flush=True)
         print(f"{p:9s} {a:7s} w={w} seed {seed} "
               f"{'reached' if r['reached'] else 'NOT reached':11s}"
               f" {r['evaluations']:6d} evals {r['wall_s']:8.1f} s  "
@@ -122,9 +149,22 @@ def main(argv: list[str] | None = None) -> int:
             wa = [r["wall_s"] for r in g]
             print(f"| {p} | {a} | {w} | {sum(r['reached'] for r in g)}/{len(g)} | "
                   f"{statistics.median(ev):.0f} ({min(ev)}–{max(ev)}) | "
-                  f"{statistics.median(wa):.1f} ({min(wa):.1f}–{max(wa):.1f}) |")
+                  f"{statistics.median(wa):.2f} ({min(wa):.2f}–{max(wa):.2f}) |")
+    if warm:
+        print()
+        print("| problem | warm re-optimization (K_d ±10 %) | runs met | median evaluations "
+              "(max) | median wall (s) (max) |")
+        print("|---|---|---|---|---|")
+        for p in dict.fromkeys(r["problem"] for r in warm):
+            g = [r for r in warm if r["problem"] == p]
+            ev = [r["evaluations"] for r in g]
+            wa = [r["wall_s"] for r in g]
+            print(f"| {p} | gradient, 1 start | {sum(r['reached'] for r in g)}/{len(g)} | "
+                  f"{statistics.median(ev):.0f} ({max(ev)}) | "
+                  f"{statistics.median(wa):.2f} ({max(wa):.2f}) |")
     if args.json:
-        Path(args.json).write_text(json.dumps({"rows": rows}, indent=2) + "\n", "utf-8")
+        Path(args.json).write_text(json.dumps({"rows": rows, "warm": warm}, indent=2) + "\n",
+                                   "utf-8")
     return 0
 
 

@@ -64,8 +64,8 @@ if TYPE_CHECKING:
     from inwheel.errors import ConvergenceError, GeometryError, InputError, InwheelError
     from inwheel.geometry import build_wheel
     from inwheel.materials import Material, get_material
-    from inwheel.sensitivity import sensitivities
     from inwheel.response import WheelResponse
+    from inwheel.sensitivity import sensitivities
     from inwheel.solvers import analyze, get_solver, solver_names
     from inwheel.solvers.beam import prepare
 

@@ -40,10 +40,12 @@ import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
 
+from inwheel.design import Design
 from inwheel.errors import ConvergenceError, InputError
 from inwheel.optimize.algorithm import Algorithm, FloatArray
 from inwheel.optimize.cost import (
@@ -114,7 +116,7 @@ def _penalty_derivatives(problem: Problem, u: FloatArray, cost: float) -> Deriva
                        np.zeros((1, n)))
 
 
-def _variable_design(problem: Problem, x: FloatArray, j: int, value: float) -> Any:
+def _variable_design(problem: Problem, x: FloatArray, j: int, value: float) -> Design:
     xx = np.array(x, dtype=float)
     xx[j] = value
     return problem.design.with_changes(**problem.changes(xx))
@@ -173,9 +175,9 @@ def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> 
     try:
         for j, v in enumerate(problem.variables):
             h = step_for(float(x[j]), RELATIVE_STEP, FIELD_UNITS.get(v.field, "mm"))
-            perts.append(Perturbation(
-                v.name, FIELD_UNITS.get(v.field, ""),
-                lambda val, j=j: _variable_design(problem, x, j, val), float(x[j]), h))
+            perts.append(Perturbation(v.name, FIELD_UNITS.get(v.field, ""),
+                                      partial(_variable_design, problem, x, j), float(x[j]),
+                                      h))
         rows, info = gradient(prepared, sols, perts)
     except (InputError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         return bad("failed", f"derivatives: {exc}")
@@ -256,6 +258,7 @@ class GradientAlgorithm(Algorithm):
         self._thread: threading.Thread | None = None
         self._pending: tuple[str, Any] | None = None
         self._stopped: str | None = None
+        self._cache: tuple[bytes, Evaluation] | None = None
 
     def start_points(self) -> FloatArray:
         """The start design, then a scrambled Sobol set of ``starts − 1`` points."""
@@ -289,7 +292,7 @@ class GradientAlgorithm(Algorithm):
     def _main(self) -> None:
         from scipy.optimize import least_squares, minimize
 
-        self._cache: tuple[bytes, Evaluation] | None = None
+        self._cache = None
         try:
             for k, x0 in enumerate(self.start_points()):
                 e0 = self._request(x0)

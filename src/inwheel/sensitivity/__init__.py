@@ -38,7 +38,8 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
+from dataclasses import field as dc_field
 from typing import Any
 
 import numpy as np
@@ -257,8 +258,8 @@ class AngleFactor:
         _sk.ift_solve(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
         dz = self.Q.T @ dH
         dzf = -self.Q.T @ (drg - Kg @ dH)
-        dsig = np.zeros(self.sol.element_forces.shape[:2])
-        dsig = np.zeros((dsig.shape[0], dsig.shape[1] + 1))
+        nk, ne = self.sol.element_forces.shape[0], self.sol.element_forces.shape[1]
+        dsig = np.zeros((nk, ne + 1))
         for t, mdl, wt in stencil:
             if t == 0.0:
                 dsig += wt * node_stress(self.model, self.sol.element_forces)
@@ -287,8 +288,8 @@ class FieldSensitivity:
     dS_MPa_per_unit: float
     dS_ks_MPa_per_unit: float
     one_sided: bool = False
-    dsigma_MPa_per_unit: list[FloatArray] = field(repr=False, compare=False,
-                                                  default_factory=list)
+    dsigma_MPa_per_unit: list[FloatArray] = dc_field(repr=False, compare=False,
+                                                     default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         return {"field": self.field, "unit": self.unit, "value": self.value,
@@ -454,4 +455,5 @@ def sensitivities(design: Design, fields: Sequence[str] | None = None, *,
 from inwheel.sensitivity import _kernels as _sk  # noqa: E402  (numba: loaded on first use)
 
 __all__ = ["DEFAULT_FIELDS", "FIELD_UNITS", "FieldSensitivity", "Perturbation",
-           "Sensitivities", "default_fields", "field_perturbation", "gradient", "sensitivities", "solve_angles"]
+           "Sensitivities", "default_fields", "field_perturbation", "gradient",
+           "sensitivities", "solve_angles"]
