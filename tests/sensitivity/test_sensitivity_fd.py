@@ -41,16 +41,26 @@ def _response(d):
     return np.asarray(r.stiffness_N_per_mm), np.asarray(r.travel_mm), r.max_stress_MPa
 
 
-def _reference(d, field):
+def _reference(d, field, one_sided=False):
     v = field_value(d, field)
-    h = 1e-3 * max(abs(v), 1.0)
+    h = 1e-4 * max(abs(v), 30.0 if field.startswith(("spoke.slope", "spoke.phi")) else 1.0)
+
+    def at(step):
+        return _response(d.with_changes(**{field: v + step}))
 
     def central(step):
-        kp, tp, sp = _response(d.with_changes(**{field: v + step}))
-        km, tm, sm = _response(d.with_changes(**{field: v - step}))
-        return (kp - km) / (2 * step), (tp - tm) / (2 * step), (sp - sm) / (2 * step)
+        p, m = at(step), at(-step)
+        return tuple((a - b) / (2 * step) for a, b in zip(p, m, strict=True))
 
-    a, b = central(h), central(h / 2)
+    def forward(step):  # second order, one-sided
+        f0, f1, f2 = _response(d), at(step), at(2 * step)
+        return tuple((-3 * a + 4 * b - c) / (2 * step) for a, b, c in zip(f0, f1, f2,
+                                                                          strict=True))
+
+    diff = forward if one_sided else central
+    if one_sided:  # K's round-off (~1e-10 of K) over a tiny dK/dp: a longer step
+        h *= 10
+    a, b = diff(h), diff(h / 2)
     return tuple((4 * y - x) / 3 for x, y in zip(a, b, strict=True))
 
 
@@ -61,7 +71,7 @@ def _check(which, hub, fields):
     for f in fields:
         d = _design(which, hub, f)
         row = sensitivities(d, [f]).rows[0]
-        dK, dt, dS = _reference(d, f)
+        dK, dt, dS = _reference(d, f, row.one_sided)
         eK = np.max(np.abs(row.dK_N_per_mm_per_unit - dK)) / np.max(np.abs(dK))
         et = np.max(np.abs(row.dtravel_mm_per_unit - dt)) / np.max(np.abs(dt))
         eS = abs(row.dS_MPa_per_unit - dS) / abs(dS)

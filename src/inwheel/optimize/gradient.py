@@ -116,6 +116,24 @@ def _penalty_derivatives(problem: Problem, u: FloatArray, cost: float) -> Deriva
                        np.zeros((1, n)))
 
 
+def stress_measure(problem: Problem) -> str:
+    """The peak-stress model the gradient method works on: ``"ks"`` (default) or ``"max"``
+    (``[optimize.options] stress``)."""
+    v = problem.options.get("stress", "ks")
+    if v not in ("ks", "max"):
+        raise InputError(f"must be ks or max, got {v!r}", "optimize.options.stress")
+    return str(v)
+
+
+def ks_parameter(problem: Problem) -> float:
+    """r of the KS aggregate (``[optimize.options] ks_parameter``, default 200)."""
+    v = problem.options.get("ks_parameter", 200.0)
+    if isinstance(v, bool) or not isinstance(v, int | float) or not (0 < v < 1e6):
+        raise InputError(f"must be a number in (0, 1e6), got {v!r}",
+                         "optimize.options.ks_parameter")
+    return float(v)
+
+
 def _variable_design(problem: Problem, x: FloatArray, j: int, value: float) -> Design:
     xx = np.array(x, dtype=float)
     xx[j] = value
@@ -133,6 +151,7 @@ def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> 
         RELATIVE_STEP,
         Perturbation,
         gradient,
+        side_of,
         solve_angles,
         step_for,
     )
@@ -177,16 +196,23 @@ def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> 
             h = step_for(float(x[j]), RELATIVE_STEP, FIELD_UNITS.get(v.field, "mm"))
             perts.append(Perturbation(v.name, FIELD_UNITS.get(v.field, ""),
                                       partial(_variable_design, problem, x, j), float(x[j]),
-                                      h))
-        rows, info = gradient(prepared, sols, perts)
+                                      h, side_of(v.field, float(x[j]))))
+        rows, info = gradient(prepared, sols, perts, ks_parameter(problem))
     except (InputError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         return bad("failed", f"derivatives: {exc}")
     dK = np.array([r.dK_N_per_mm_per_unit for r in rows]).T * span      # (angles, n)
-    dS = np.array([r.dS_MPa_per_unit for r in rows]) * span             # (n,)
+    if stress_measure(problem) == "ks":
+        S_model = float(info["ks"])
+        dS = np.array([r.dS_ks_MPa_per_unit for r in rows]) * span     # (n,)
+    else:
+        S_model = S
+        dS = np.array([r.dS_MPa_per_unit for r in rows]) * span
     dV = np.array(info["dvolume"]) * span
+    c_model = objective_cost(K, S_model, fl, volume, spec)
     # the arrays as the run store gives them back (C order, from JSON): a replayed run then
     # feeds scipy bit-identical input (a Fortran-ordered Jacobian takes other BLAS paths)
-    der = Derivatives.from_json(_compose(spec, K, S, volume, dK, dS, dV, c).to_json(), len(u))
+    der = _compose(spec, K, S_model, volume, dK, dS, dV, c_model)
+    der = Derivatives.from_json(der.to_json(), len(u))
     return replace(Evaluation(index, u, x, c, "ok", "", K, S, fl, volume,
                               time.perf_counter() - t0, meets_targets(K, S, spec)),
                    derivatives=der)
@@ -244,7 +270,15 @@ class GradientAlgorithm(Algorithm):
     def __init__(self, n: int, start: FloatArray, seed: int,
                  options: Mapping[str, Any] | None = None) -> None:
         super().__init__(n, start, seed, options)
-        self._check_options({"method", "starts", "max_evaluations", "tolerance"})
+        self._check_options({"method", "starts", "max_evaluations", "tolerance", "stress",
+                             "ks_parameter", "x_scale"})
+        if self.options.get("stress", "ks") not in ("ks", "max"):
+            raise InputError(f"must be ks or max, got {self.options['stress']!r}",
+                             "optimize.options.stress")
+        kp = self.options.get("ks_parameter", 200.0)
+        if isinstance(kp, bool) or not isinstance(kp, int | float) or not (0 < kp < 1e6):
+            raise InputError(f"must be a number in (0, 1e6), got {kp!r}",
+                             "optimize.options.ks_parameter")
         m = self.options.get("method", "auto")
         if m not in METHODS:
             raise InputError(f"must be one of {', '.join(METHODS)}, got {m!r}",
@@ -253,6 +287,9 @@ class GradientAlgorithm(Algorithm):
         self.starts = self._option("starts", 4, int)
         self.max_evaluations = self._option("max_evaluations", 60, int)
         self.tolerance = self._option("tolerance", 1e-10, lo=0.0, lo_open=True)
+        xs = self.options.get("x_scale", "jac")
+        self.x_scale: Any = xs if xs == "jac" else self._option("x_scale", 1.0, lo=0.0,
+                                                                 lo_open=True)
         self._to_caller: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=1)
         self._to_scipy: queue.Queue[Any] = queue.Queue(maxsize=1)
         self._thread: threading.Thread | None = None
@@ -314,6 +351,7 @@ class GradientAlgorithm(Algorithm):
                         return self._der(self._request(x)).residual_jacobian
 
                     res = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method="trf",
+                                        x_scale=self.x_scale,
                                         ftol=tol, xtol=tol, gtol=tol,
                                         max_nfev=self.max_evaluations)
                 else:

@@ -124,6 +124,7 @@ class Perturbation:
     make: Callable[[float], Design]
     value: float
     h: float
+    side: int = 0  # 0: central where possible; +1 / −1: one-sided forward / backward
 
 
 def field_perturbation(design: Design, f: str, relative: float = RELATIVE_STEP
@@ -137,7 +138,14 @@ def field_perturbation(design: Design, f: str, relative: float = RELATIVE_STEP
         raise InputError(f"{f} is the relaxed end ({RELAXED:g}), not a slope: it has no "
                          "derivative", "fields")
     h = step_for(v, relative, FIELD_UNITS[f])
-    return Perturbation(f, FIELD_UNITS[f], lambda x: design.with_changes(**{f: x}), v, h)
+    return Perturbation(f, FIELD_UNITS[f], lambda x: design.with_changes(**{f: x}), v, h,
+                        side_of(f, v))
+
+
+def side_of(f: str, v: float) -> int:
+    """+1 where the field's parametrization changes at the value from below: an end slope of
+    0 (a negative slope inserts an extra keypoint, thesis §2), else 0."""
+    return 1 if f in ("spoke.slope_rim", "spoke.slope_hub") and v == 0.0 else 0
 
 
 def _model_stencil(pert: Perturbation, p: Prepared
@@ -151,7 +159,8 @@ def _model_stencil(pert: Perturbation, p: Prepared
         except (GeometryError, InputError):
             return None
 
-    lo, hi = at(-1.0), at(1.0)
+    lo = at(-1.0) if pert.side <= 0 else None
+    hi = at(1.0) if pert.side >= 0 else None
     if lo is not None and hi is not None:
         return [(-1.0, *lo, -0.5), (1.0, *hi, 0.5)], False
     for sgn, one in ((1.0, hi), (-1.0, lo)):
