@@ -32,7 +32,8 @@ def _fd(prob, u, j, h=1e-4):
 
 @pytest.mark.parametrize("objective", ["thesis", "stress"])
 def test_derivatives_match_finite_differences(objective):
-    prob = _problem(objective=objective)
+    # the true peak stress (its subgradient), so that the cost's finite differences apply
+    prob = _problem(objective=objective, options={"stress": "max"})
     u = np.array(prob.start) * 0.9 + 0.05
     e = evaluate_with_gradient(prob, u)
     assert e.status == "ok" and e.derivatives is not None
@@ -56,17 +57,38 @@ def test_derivatives_match_finite_differences(objective):
             assert d.constraint_jacobian[-1, j] == pytest.approx(-fd, rel=1e-4, abs=1e-8)
 
 
+def test_ks_model_is_the_conservative_smooth_cost():
+    prob = _problem()
+    u = np.array(prob.start)
+    e = evaluate_with_gradient(prob, u)          # default: the KS model of the peak stress
+    em = evaluate_with_gradient(replace(prob, options={"stress": "max"}), u)
+    assert e.cost == em.cost                     # the recorded cost is the true one
+    C, sd = prob.cost.C, prob.cost.design_stress_MPa
+
+    def q(S):
+        return (S / sd - 1) * np.log(S / sd + 2)
+
+    # the model's stress residual is √C·q(S_KS) with S ≤ S_KS ≤ S (1 + ln n / r)
+    s_ks = e.derivatives.residuals[-1]
+    assert np.sqrt(C) * q(e.max_stress_MPa) <= s_ks
+    n = 3 * 7 * 41
+    assert s_ks <= np.sqrt(C) * q(e.max_stress_MPa * (1 + np.log(n) / 50))
+    assert np.array_equal(e.derivatives.residuals[:-1], em.derivatives.residuals[:-1])
+
+
 def test_gradient_run_meets_targets_and_resumes(tmp_path):
-    d = small_design(elements=40, angles=3, algorithm="gradient", budget=40)
+    d = small_design(elements=40, angles=3, algorithm="gradient", budget=12,
+                     options={"starts": 2, "max_evaluations": 5})
     full = start_run(d, tmp_path / "full.db")
     assert full.first_reached is not None
     with RunStore.open(tmp_path / "full.db", readonly=True) as st:
         g = st.gradients()
     assert len(g) == full.evaluations and all(v[1] >= 0 for v in g.values())
-    # an interrupted run (budget 4) resumed to 40 ends where the uninterrupted one did
-    part = start_run(d, tmp_path / "part.db", evaluations=4)
-    assert part.evaluations == 4
-    res = resume_run(tmp_path / "part.db", evaluations=40)
+    # an interrupted run (budget 4, inside the second start) resumed to 12 ends where the
+    # uninterrupted one did
+    part = start_run(d, tmp_path / "part.db", evaluations=7)
+    assert part.evaluations == 7
+    res = resume_run(tmp_path / "part.db", evaluations=12)
     assert res.evaluations == full.evaluations
     assert np.array_equal(res.best.u, full.best.u) and res.best.cost == full.best.cost
 

@@ -56,6 +56,7 @@ from inwheel.optimize.cost import (
     penalty_cost,
 )
 from inwheel.optimize.problem import Problem, springs_volume
+from inwheel.sensitivity import KS_PARAMETER
 
 log = logging.getLogger(__name__)
 
@@ -126,8 +127,8 @@ def stress_measure(problem: Problem) -> str:
 
 
 def ks_parameter(problem: Problem) -> float:
-    """r of the KS aggregate (``[optimize.options] ks_parameter``, default 200)."""
-    v = problem.options.get("ks_parameter", 200.0)
+    """r of the KS aggregate (``[optimize.options] ks_parameter``, default 50)."""
+    v = problem.options.get("ks_parameter", KS_PARAMETER)
     if isinstance(v, bool) or not isinstance(v, int | float) or not (0 < v < 1e6):
         raise InputError(f"must be a number in (0, 1e6), got {v!r}",
                          "optimize.options.ks_parameter")
@@ -271,11 +272,11 @@ class GradientAlgorithm(Algorithm):
                  options: Mapping[str, Any] | None = None) -> None:
         super().__init__(n, start, seed, options)
         self._check_options({"method", "starts", "max_evaluations", "tolerance", "stress",
-                             "ks_parameter", "x_scale"})
+                             "ks_parameter", "x_scale", "least_squares_method"})
         if self.options.get("stress", "ks") not in ("ks", "max"):
             raise InputError(f"must be ks or max, got {self.options['stress']!r}",
                              "optimize.options.stress")
-        kp = self.options.get("ks_parameter", 200.0)
+        kp = self.options.get("ks_parameter", KS_PARAMETER)
         if isinstance(kp, bool) or not isinstance(kp, int | float) or not (0 < kp < 1e6):
             raise InputError(f"must be a number in (0, 1e6), got {kp!r}",
                              "optimize.options.ks_parameter")
@@ -287,7 +288,12 @@ class GradientAlgorithm(Algorithm):
         self.starts = self._option("starts", 4, int)
         self.max_evaluations = self._option("max_evaluations", 60, int)
         self.tolerance = self._option("tolerance", 1e-10, lo=0.0, lo_open=True)
-        xs = self.options.get("x_scale", "jac")
+        lm = self.options.get("least_squares_method", "trf")
+        if lm not in ("trf", "dogbox"):
+            raise InputError(f"must be trf or dogbox, got {lm!r}",
+                             "optimize.options.least_squares_method")
+        self.ls_method = str(lm)
+        xs = self.options.get("x_scale", 1.0)
         self.x_scale: Any = xs if xs == "jac" else self._option("x_scale", 1.0, lo=0.0,
                                                                  lo_open=True)
         self._to_caller: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=1)
@@ -350,7 +356,7 @@ class GradientAlgorithm(Algorithm):
                     def jac(x: FloatArray) -> FloatArray:
                         return self._der(self._request(x)).residual_jacobian
 
-                    res = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method="trf",
+                    res = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method=self.ls_method,
                                         x_scale=self.x_scale,
                                         ftol=tol, xtol=tol, gtol=tol,
                                         max_nfev=self.max_evaluations)

@@ -244,39 +244,57 @@ class AngleFactor:
         st = self.state
         return kernels.State(st.d.copy(), st.phi_r.copy(), st.phi_h.copy(), st.H.copy())
 
-    def residual(self, model: BeamModel) -> FloatArray:
-        """−f_int of every spring of ``model`` at the base state, (N, m)."""
+    def residual(self, model: BeamModel) -> tuple[FloatArray, FloatArray]:
+        """−f_int of every spring of ``model`` at the base state, (N, m), and the local
+        element forces there, (N, n, 3)."""
+        if model is self.model and self._base is not None:
+            return self._base
         _sk.wheel_residual(model.spring, self.betas, self._copy(), self.scratch)
-        return self.scratch.rhs.copy()
+        out = (self.scratch.rhs.copy(), self.scratch.fl.copy())
+        if model is self.model:
+            self._base = out
+        return out
+
+    _base: tuple[FloatArray, FloatArray] | None = None
 
     def derivative(self, stencil: Sequence[tuple[float, BeamModel, float]],
                    h: float) -> StateDerivative:
-        """The derivative along the stencil (offset t, model at p + t·h, weight)."""
+        """The derivative along the stencil (offset t, model at p + t·h, weight).
+
+        The element forces' derivative is dfl = ∂fl/∂p (the same stencil of the residual
+        evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (a one-sided difference of
+        the base model's forces along the state derivative, step h: the forces are smooth
+        in u; the step moves the state by 1e-7 of its size); the node stresses' derivative is the stencil of
+        σ(model at p + t·h, fl + t·h·dfl), which carries the section's own change (H, B)."""
         from inwheel.solvers.beam import node_stress
 
         G = np.zeros((self.betas.shape[0], self.model.n_dofs))
+        dfl_p = np.zeros_like(self.sol.element_forces)
         for t, mdl, wt in stencil:
-            if t != 0.0:
-                G += wt * self.residual(mdl)
-            else:  # the base residual at its own equilibrium
-                G += wt * self.residual(self.model)
+            r, fl = self.residual(self.model if t == 0.0 else mdl)
+            G += wt * r
+            dfl_p += wt * fl
         G = np.ascontiguousarray(G / h)
+        dfl_p /= h
         X = np.zeros_like(G)
         dH, drg = np.zeros(3), np.zeros(3)
         Kg = self.work.Kg
         _sk.ift_solve(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
         dz = self.Q.T @ dH
         dzf = -self.Q.T @ (drg - Kg @ dH)
-        nk, ne = self.sol.element_forces.shape[0], self.sol.element_forces.shape[1]
+        fl0 = self.sol.element_forces
+        moved = np.zeros_like(fl0)
+        # the state moved by 1e-7 of its size: one-sided truncation ~1e-7, round-off ~1e-9
+        xmax = max(float(np.max(np.abs(X))), float(np.max(np.abs(dH))), 1e-300)
+        eps = 1e-7 * max(float(np.max(np.abs(self.state.d))), 1e-12) / xmax
+        _sk.moved_forces(self.model.spring, self.betas, self.state, X, dH, eps,
+                         self.scratch.fe, self.scratch.Ke, moved)
+        dfl = dfl_p + (moved - fl0) / eps
+        nk, ne = fl0.shape[0], fl0.shape[1]
         dsig = np.zeros((nk, ne + 1))
         for t, mdl, wt in stencil:
-            if t == 0.0:
-                dsig += wt * node_stress(self.model, self.sol.element_forces)
-                continue
-            fl = np.zeros_like(self.sol.element_forces)
-            _sk.moved_forces(mdl.spring, self.betas, self.state, X, dH, t * h,
-                             self.scratch.fe, self.scratch.Ke, fl)
-            dsig += wt * node_stress(mdl, fl)
+            m_t = self.model if t == 0.0 else mdl
+            dsig += wt * node_stress(m_t, fl0 + (t * h) * dfl)
         return StateDerivative(X, dH, dz, dzf, dsig / h)
 
 
