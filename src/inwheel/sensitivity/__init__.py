@@ -263,9 +263,10 @@ class AngleFactor:
 
         The element forces' derivative is dfl = ∂fl/∂p (the same stencil of the residual
         evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (a one-sided difference of
-        the base model's forces along the state derivative, step h: the forces are smooth
-        in u; the step moves the state by 1e-7 of its size); the node stresses' derivative is the stencil of
-        σ(model at p + t·h, fl + t·h·dfl), which carries the section's own change (H, B)."""
+        the base model's forces along the state derivative: the forces are smooth in u, and
+        the step moves the state by 1e-7 of its size); the node stresses' derivative is the
+        stencil of σ(model at p + t·h, fl + t·h·dfl), which carries the section's own change
+        (H, B)."""
         from inwheel.solvers.beam import node_stress
 
         G = np.zeros((self.betas.shape[0], self.model.n_dofs))
