@@ -262,9 +262,9 @@ class AngleFactor:
         """The derivative along the stencil (offset t, model at p + t·h, weight).
 
         The element forces' derivative is dfl = ∂fl/∂p (the same stencil of the residual
-        evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (a one-sided difference of
-        the base model's forces along the state derivative: the forces are smooth in u, and
-        the step moves the state by 1e-7 of its size); the node stresses' derivative is the
+        evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (a central difference of the
+        base model's forces along the state derivative, the state moved by ±1e-6 of its
+        size); the node stresses' derivative is the
         stencil of σ(model at p + t·h, fl + t·h·dfl), which carries the section's own change
         (H, B)."""
         from inwheel.solvers.beam import node_stress
@@ -284,13 +284,16 @@ class AngleFactor:
         dz = self.Q.T @ dH
         dzf = -self.Q.T @ (drg - Kg @ dH)
         fl0 = self.sol.element_forces
-        moved = np.zeros_like(fl0)
-        # the state moved by 1e-7 of its size: one-sided truncation ~1e-7, round-off ~1e-9
+        # central, the state moved by ±1e-6 of its size: ∂fl/∂p and ∂fl/∂u·du/dp nearly
+        # cancel where the forces barely depend on p (E under a force load), so the
+        # one-sided difference's 1e-7 would show in their small sum
         xmax = max(float(np.max(np.abs(X))), float(np.max(np.abs(dH))), 1e-300)
-        eps = 1e-7 * max(float(np.max(np.abs(self.state.d))), 1e-12) / xmax
-        _sk.moved_forces(self.model.spring, self.betas, self.state, X, dH, eps,
-                         self.scratch.fe, self.scratch.Ke, moved)
-        dfl = dfl_p + (moved - fl0) / eps
+        eps = 1e-6 * max(float(np.max(np.abs(self.state.d))), 1e-12) / xmax
+        fp, fm = np.zeros_like(fl0), np.zeros_like(fl0)
+        for t, out in ((eps, fp), (-eps, fm)):
+            _sk.moved_forces(self.model.spring, self.betas, self.state, X, dH, t,
+                             self.scratch.fe, self.scratch.Ke, out)
+        dfl = dfl_p + (fp - fm) / (2.0 * eps)
         nk, ne = fl0.shape[0], fl0.shape[1]
         dsig = np.zeros((nk, ne + 1))
         for t, mdl, wt in stencil:
