@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-MODULES = ["inwheel.solvers", "inwheel.design", "inwheel.optimize", "inwheel.castigliano"]
+MODULES = ["inwheel.solvers", "inwheel.design", "inwheel.optimize", "inwheel.castigliano",
+           "inwheel.sensitivity"]
 
 
 @pytest.mark.parametrize("name", MODULES)
