@@ -107,3 +107,17 @@ def test_bad_options_are_named():
         GradientAlgorithm(2, np.zeros(2), 1, {"method": "newton"})
     assert e.value.field == "optimize.options.method"
     assert "gradient" in settings_of(_problem())["algorithm"]
+
+
+def test_constrained_form_with_slsqp_ends_on_its_constraints():
+    # minimize S/S_d subject to |K - K_d| <= 2 % K_d and S <= S_d: the stress falls until the
+    # stiffness constraint is active (K at K_d (1 + tol), the softer side costs stress)
+    d = small_design(elements=40, angles=3, algorithm="gradient", objective="stress",
+                     budget=30, options={"starts": 1})
+    r = start_run(d, None)
+    assert r.reason.startswith("algorithm")          # SLSQP converged within the budget
+    best = r.chosen
+    assert best.reached
+    k = best.stiffness_N_per_mm
+    assert np.max(np.abs(k - 30.0)) / 30.0 == pytest.approx(0.02, abs=1e-4)
+    assert best.max_stress_MPa < 30.0
