@@ -4,7 +4,7 @@
 It is read from the design file's ``[optimize]`` table (see ``docs/optimize.md``)::
 
     [optimize]
-    algorithm = "cmaes"          # anneal | cmaes | de
+    algorithm = "cmaes"          # anneal | cmaes | de | gradient
     seed = 1
     budget = 1500                # evaluations (or a table: evaluations, wall_s, target_cost)
     elements = 50                # beam elements per spring during the search
