@@ -12,7 +12,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 MODULES = ["inwheel.solvers", "inwheel.design", "inwheel.optimize", "inwheel.castigliano",
-           "inwheel.sensitivity"]
+MODULES = ["inwheel.solvers", "inwheel.design", "inwheel.optimize", "inwheel.castigliano",
+           "inwheel.requirements", "inwheel.sensitivity"]
 
 
 @pytest.mark.parametrize("name", MODULES)
