@@ -12,7 +12,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 MODULES = ["inwheel.solvers", "inwheel.design", "inwheel.optimize", "inwheel.castigliano",
-MODULES = ["inwheel.solvers", "inwheel.design", "inwheel.optimize", "inwheel.castigliano",
            "inwheel.requirements", "inwheel.sensitivity"]
 
 
