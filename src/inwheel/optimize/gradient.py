@@ -186,9 +186,16 @@ def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> 
         return bad("failed", f"non-physical result (K = {K.tolist()}, S = {S})")
     volume = springs_volume(prepared.geometry.spoke, design.wheel.n_spokes)
     fl = float(resp.fluctuation)
-    c = objective_cost(K, S, fl, volume, spec)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        try:   # as in cost.evaluate: a non-finite cost is a failed evaluation
+            c = float(objective_cost(K, S, fl, volume, spec))
+        except (ArithmeticError, ValueError) as exc:
+            c, why = math.nan, f" ({type(exc).__name__}: {exc})"
+        else:
+            why = ""
     if not math.isfinite(c):
-        return bad("failed", f"non-finite cost {c}")
+        return bad("failed", f"the cost is not finite ({c}{why}; K = {K.tolist()} N/mm, "
+                             f"S = {S:g} MPa, volume = {volume:g} mm3, fluctuation = {fl:g})")
     # derivatives along every variable (ties follow through Problem.changes)
     perts = []
     span = problem.upper - problem.lower
