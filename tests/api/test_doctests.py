@@ -12,7 +12,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 MODULES = ["inwheel.solvers", "inwheel.design", "inwheel.optimize", "inwheel.castigliano",
-           "inwheel.requirements"]
+           "inwheel.requirements", "inwheel.sensitivity"]
 
 
 @pytest.mark.parametrize("name", MODULES)
