@@ -31,7 +31,8 @@ from inwheel.optimize_spec import OptimizeSpec, optimize_to_dict, read_optimize
 from inwheel.schema import Field
 
 JointType = Literal["fixed", "revolute"]
-ClampMode = Literal["keypoint", "embedded"]
+ClampMode = Literal["keypoint", "embedded", "fused"]
+WidthMode = Literal["plane", "plate"]
 HubRotation = Literal["locked", "free"]
 LoadType = Literal["force", "displacement"]
 TreadShape = Literal["layer", "o-rings", "linear"]
@@ -116,12 +117,18 @@ class SpokeSpec:
 class JointSpec:
     """Hub and rim joints. ``pin_radius`` (RJ): for revolute joints, the spring within RJ of the
     pin point is rigid and turns with the pin. ``clamp``: for fixed joints, clamp the spring at
-    its keypoint (``keypoint``) or where it leaves the body's material (``embedded``)."""
+    its keypoint (``keypoint``), where its centerline leaves the body's material
+    (``embedded``), or the beam reading of a wheel cut from one piece (``fused``): the clamp
+    sits where the gap between the section's near fibre and the body surface is
+    ``wedge_gap`` section heights (the wedge of material between spring and ring is stiff),
+    and the spring's root in the body adds the compliance of a beam built into an elastic
+    half-plane (docs/analysis.md, *The fused clamp*)."""
 
     hub: JointType = "fixed"
     rim: JointType = "fixed"
     pin_radius: float = 5.0
     clamp: ClampMode = "embedded"
+    wedge_gap: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -149,10 +156,16 @@ class LoadSpec:
 @dataclass(frozen=True)
 class MeshSpec:
     """Beam mesh: ``elements`` (N_EL) along the flexible part of each spring; ``shear``
-    includes Timoshenko shear deformation (shear coefficient 5/6, rectangular section)."""
+    includes Timoshenko shear deformation (shear coefficient 5/6, rectangular section).
+    ``width``: the section's bending stiffness: ``plane`` (plane stress, EI = E B H³/12, the
+    thesis's reading) or ``plate`` (the real width B: a curved strip resists its anticlastic
+    curvature, EI_eff between EI and EI/(1 − ν²) from the shallow-shell boundary layer, per
+    element from the local curvature, plus the clamps' restraint; docs/analysis.md,
+    *The real width*)."""
 
     elements: int = 50
     shear: bool = True
+    width: WidthMode = "plane"
 
 
 @dataclass(frozen=True)
@@ -287,6 +300,7 @@ _TABLES: dict[str, schema.Table] = {
         "hub": Field(aliases=("HUB_J",), codes=((0, "fixed"), (1, "revolute"))),
         "rim": Field(aliases=("RIM_J",), codes=((0, "fixed"), (1, "revolute"))),
         "pin_radius": Field("mm", ge=0, le=MM, aliases=("RJ",)),
+        "wedge_gap": Field("section heights", ge=0, le=10),
     }),
     "load": schema.Table(LoadSpec, {
         "type": Field(aliases=("OB_V",), codes=((1, "force"), (0, "displacement"))),

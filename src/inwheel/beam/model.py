@@ -6,6 +6,13 @@ points ``s_rim`` and ``s_hub`` of the :class:`~inwheel.geometry.Spoke` (the rigi
 meshed: they are kinematic offsets). Each element takes the section height at its mid-arc
 (midpoint rule: O(h²) like the chord approximation of the curve). Rectangular section B × H:
 A = B·H, I = B·H³/12, shear area κA with κ = 5/6.
+
+Two optional readings change EI per element (computed here, once, never in the Newton loop):
+``width = "plate"`` multiplies it by the curved strip's plate factor
+(:func:`inwheel.beam.width.plate_factor`, from the element's initial curvature and the arc
+distance to the nearest joint end), and a ``fused`` clamp's root compliance
+(``Spoke.root_rim``/``root_hub``, an extra bending length) is added to the end element:
+EI₀ → EI₀ L₀ / (L₀ + ΔL), the same end rotation under the end moment.
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from inwheel.beam.kernels import Spring, make_spring
+from inwheel.beam.width import plate_factor
 from inwheel.geometry.spoke import Spoke
 from inwheel.materials import Material
 
@@ -118,8 +126,9 @@ def from_nodes(X0: FloatArray, EA: FloatArray, EI: FloatArray, GAs: FloatArray |
 
 
 def build_beam_model(spoke: Spoke, material: Material, elements: int,
-                     shear: bool = True) -> BeamModel:
-    """Mesh the flexible part of ``spoke`` with ``elements`` beam elements."""
+                     shear: bool = True, width: str = "plane") -> BeamModel:
+    """Mesh the flexible part of ``spoke`` with ``elements`` beam elements. ``width``:
+    ``plane`` (plane stress) or ``plate`` (the curved strip's width effect, module doc)."""
     s = np.linspace(spoke.s_rim, spoke.s_hub, elements + 1)
     X0 = spoke.spline.point_at(s)
     s_mid = 0.5 * (s[:-1] + s[1:])
@@ -128,6 +137,16 @@ def build_beam_model(spoke: Spoke, material: Material, elements: int,
     A = B * H
     EA = material.E * A
     EI = material.E * B * H**3 / 12.0
+    if width == "plate":
+        d_end = np.minimum(s_mid - spoke.s_rim, spoke.s_hub - s_mid)
+        EI = EI * plate_factor(spoke.spline.curvature_at(s_mid), B, H, material.nu, d_end)
+    elif width != "plane":
+        raise ValueError(f"unknown width reading {width!r}")
+    if spoke.root_rim > 0.0 or spoke.root_hub > 0.0:
+        Lel = (spoke.s_hub - spoke.s_rim) / elements
+        EI = EI.copy()
+        EI[0] *= Lel / (Lel + spoke.root_rim)
+        EI[-1] *= Lel / (Lel + spoke.root_hub)
     GAs = material.G * SHEAR_COEFFICIENT * A if shear else None
     return from_nodes(X0, EA, EI, GAs, H=H, B=B, s=s, H_nodes=spoke.height_at(s),
                       rim_revolute=spoke.rim_joint == "revolute",

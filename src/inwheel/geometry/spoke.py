@@ -22,6 +22,9 @@ from inwheel.geometry.spline import Spline
 FloatArray = NDArray[np.float64]
 
 _SCAN = 801  # samples used to locate clamp points before a root refinement
+# O'Donnell (1960): a beam of height H built into an elastic half-plane (plane stress) turns
+# at its root by θ = (16.67/π) M/(E B H²): the bending compliance of 16.67/(12π) H of beam
+ROOT_LENGTH = 16.67 / (12.0 * math.pi)
 
 
 @dataclass(frozen=True)
@@ -35,6 +38,10 @@ class Spoke:
     rim keypoint and ``s_rim`` (and between ``s_hub`` and the hub keypoint) is rigid — inside the
     body's material for an embedded fixed joint, or within RJ of the pin for a revolute joint.
     ``hub_joint``/``rim_joint``: "fixed" or "revolute".
+    ``root_rim``/``root_hub``: the ``fused`` clamp's root compliance as an extra bending
+    length (mm) at that clamp (0 for the other readings): the rotation of a beam built into
+    an elastic half-plane, θ = (16.67/π) M/(E B H²) (O'Donnell 1960), is the rotation of
+    a beam of length 16.67 H/(12π) = 0.442 H; the beam model adds it to the end element.
     """
 
     keypoints: FloatArray
@@ -48,6 +55,8 @@ class Spoke:
     rim_joint: str
     hub_joint: str
     clamp: str
+    root_rim: float = 0.0
+    root_hub: float = 0.0
 
     @property
     def length(self) -> float:
@@ -108,7 +117,8 @@ class Spoke:
             spline=Spline(sp.points * flip, st, en, sp.tangent_scale),
             height=self.height, width=self.width, rim_pin=self.rim_pin * flip,
             hub_pin=self.hub_pin * flip, s_rim=self.s_rim, s_hub=self.s_hub,
-            rim_joint=self.rim_joint, hub_joint=self.hub_joint, clamp=self.clamp)
+            rim_joint=self.rim_joint, hub_joint=self.hub_joint, clamp=self.clamp,
+            root_rim=self.root_rim, root_hub=self.root_hub)
 
 
 def _signed_area(poly: FloatArray) -> float:
@@ -191,6 +201,34 @@ def build_spoke(design: Design) -> Spoke:
             return float(spline.arclength(a if abs(fa) <= abs(fb) else b))
         return float(spline.arclength(brentq(f, a, b, xtol=1e-12)))
 
+    def fused_s(radius: float, outer: bool, from_end: bool) -> float:
+        """Arc length of the ``fused`` clamp: walking from the rim (or, ``from_end``, the hub)
+        keypoint, where the gap between the near fibre (centerline ± H/2 along the normal,
+        the one nearer the body) and the body circle first exceeds ``wedge_gap`` × H; the
+        rim body is outside (``outer``), the hub body inside its circle."""
+        s_all = spline.arclength(tt)
+        c, d1 = xy, spline(tt, 1)
+        d1 = d1 / np.linalg.norm(d1, axis=1, keepdims=True)
+        nrm = np.stack([-d1[:, 1], d1[:, 0]], axis=1)
+        h = 0.5 * law(s_all / total)[:, None]
+        ra = np.linalg.norm(c + h * nrm, axis=1)
+        rb = np.linalg.norm(c - h * nrm, axis=1)
+        hh = 2.0 * h[:, 0]
+        gap = (radius - np.maximum(ra, rb)) if outer else (np.minimum(ra, rb) - radius)
+        excess = gap - j.wedge_gap * hh  # > 0: free of the body and of the stiff wedge
+        out = np.nonzero(excess > 0)[0]
+        if len(out) == 0:
+            raise GeometryError("the whole spring lies inside a joint region")
+        i = int(out[-1] if from_end else out[0])
+        if (i == len(tt) - 1) if from_end else (i == 0):
+            return total if from_end else 0.0
+        a, b = (i, i + 1) if from_end else (i - 1, i)
+        # linear interpolation of the excess between the scan points (801 of them: the
+        # position error is far below the beam mesh's spacing)
+        f = excess[a] / (excess[a] - excess[b])
+        return float(s_all[a] + f * (s_all[b] - s_all[a]))
+
+    root_rim = root_hub = 0.0
     # rim end
     if design.joints.rim == "revolute":
         s_rim = exit_s(k1, j.pin_radius, False, False)
@@ -201,6 +239,14 @@ def build_spoke(design: Design) -> Spoke:
                 f"radius {w.rim_radius}: the spring does not reach the rim",
                 "wheel.rim_body_radius")
         s_rim = exit_s(origin, w.rim_body, True, False)
+    elif j.clamp == "fused":
+        if w.rim_body > w.rim_radius + 1e-9:
+            raise GeometryError(
+                f"the rim body's inner radius {w.rim_body} is larger than the rim keypoint "
+                f"radius {w.rim_radius}: the spring does not reach the rim",
+                "wheel.rim_body_radius")
+        s_rim = fused_s(w.rim_body, True, False)
+        root_rim = ROOT_LENGTH * float(law(s_rim / total))
     else:
         s_rim = 0.0
     # hub end
@@ -212,6 +258,13 @@ def build_spoke(design: Design) -> Spoke:
                 f"the hub body's radius {w.hub_body} is smaller than the hub keypoint radius "
                 f"{w.hub_radius}: the spring does not reach the hub", "wheel.hub_body_radius")
         s_hub = exit_s(origin, w.hub_body, False, True)
+    elif j.clamp == "fused":
+        if w.hub_body < w.hub_radius - 1e-9:
+            raise GeometryError(
+                f"the hub body's radius {w.hub_body} is smaller than the hub keypoint radius "
+                f"{w.hub_radius}: the spring does not reach the hub", "wheel.hub_body_radius")
+        s_hub = fused_s(w.hub_body, False, True)
+        root_hub = ROOT_LENGTH * float(law(s_hub / total))
     else:
         s_hub = total
     if s_hub - s_rim < 0.1 * total:
@@ -220,4 +273,5 @@ def build_spoke(design: Design) -> Spoke:
             "joint regions; reduce the pin radius or the body radii")
     return Spoke(keypoints=pts, spline=spline, height=law, width=design.wheel.width,
                  rim_pin=k1, hub_pin=k3, s_rim=s_rim, s_hub=s_hub,
-                 rim_joint=design.joints.rim, hub_joint=design.joints.hub, clamp=j.clamp)
+                 rim_joint=design.joints.rim, hub_joint=design.joints.hub, clamp=j.clamp,
+                 root_rim=root_rim, root_hub=root_hub)

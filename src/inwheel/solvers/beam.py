@@ -70,7 +70,7 @@ def prepare(design: Design, check: bool = True) -> Prepared:
     """Geometry (with every check unless ``check`` is false) and the beam model: 5–9 ms."""
     geom = build_wheel(design, check=check)
     model = build_beam_model(geom.spoke, design.material, design.mesh.elements,
-                             design.mesh.shear)
+                             design.mesh.shear, design.mesh.width)
     return Prepared(design, geom, "beam", model)
 
 

@@ -1,0 +1,157 @@
+"""The beam model's ``fused`` clamp against CalculiX's one-piece wheel on the validation
+family (benchmarks/onepiece_family.py): K and peak stress (without the singular corners) at
+the first load angle, hub locked and free.
+
+    python benchmarks/bench_onepiece_reading.py --ccx [--hub locked,free] [--only a,b]
+    python benchmarks/bench_onepiece_reading.py            # the markdown tables
+
+``--ccx`` runs the missing ``calculix-onepiece`` cases one at a time (plane stress, the
+coarse one-piece mesh ``MESH`` below: checked within 0.5 % of the default mesh on the
+thesis wheel, docs/analysis.md) and caches every result in
+``benchmarks/onepiece/onepiece_cache.json``, so nothing is computed twice. Without
+``--ccx`` the tables use the cache and the beam solver only (a second): the wedge constant
+``joints.wedge_gap`` fitted on ``FIT`` (hub locked) and the errors of the fit and of the
+validation part apart.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from onepiece_family import CHANGES, FIT, family  # noqa: E402
+
+from inwheel.calculix.mesh import MeshOptions  # noqa: E402
+from inwheel.calculix.solve import CalculixOptions, analyze_calculix  # noqa: E402
+from inwheel.design import Design  # noqa: E402
+from inwheel.solvers import analyze  # noqa: E402
+
+CACHE = Path(__file__).resolve().parent / "onepiece" / "onepiece_cache.json"
+# the coarse one-piece mesh of the family (rings 8 mm, aspect 6 mid-spring, 1 H joint zones)
+MESH = MeshOptions(ring_size=8.0, aspect=6.0, joint_zone=1.0)
+
+
+def key(name: str, hub: str, mesh: MeshOptions) -> str:
+    return f"{name}|{hub}|ring{mesh.ring_size}|aspect{mesh.aspect}|zone{mesh.joint_zone}"
+
+
+def load_cache() -> dict[str, Any]:
+    return json.loads(CACHE.read_text()) if CACHE.exists() else {}
+
+
+def run_ccx(d: Design, mesh: MeshOptions) -> dict[str, Any]:
+    t0 = time.perf_counter()
+    r = analyze_calculix(d, "calculix-onepiece", CalculixOptions(mesh=mesh), curve=False)
+    det = r.details
+    return {"K_N_per_mm": float(r.stiffness_N_per_mm[0]),
+            "max_stress_MPa": float(r.max_stress_MPa),
+            "max_stress_s_mm": float(det.von_mises_no_corners.s_mm),
+            "max_stress_with_corners_MPa": float(det.von_mises_all.value),
+            "nodes": det.n_nodes, "wall_s": time.perf_counter() - t0,
+            "mesh": asdict(mesh)}
+
+
+def beam(d: Design, clamp: str, wedge: float, width: str = "plane") -> tuple[float, float]:
+    r = analyze(d.with_changes(**{"joints.clamp": clamp, "joints.wedge_gap": wedge,
+                                  "mesh.width": width}), curve=False, torsion=False)
+    return float(r.stiffness_N_per_mm[0]), float(r.max_stress_MPa)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--ccx", action="store_true")
+    ap.add_argument("--hub", default="locked")
+    ap.add_argument("--only", default="")
+    ap.add_argument("--wedge", type=float, default=None,
+                    help="use this wedge_gap instead of fitting it")
+    a = ap.parse_args()
+    fam = family()
+    names = [n for n in fam if not a.only or n in a.only.split(",")]
+    hubs = a.hub.split(",")
+    if a.ccx:
+        for hub in hubs:
+            for n in names:
+                cache = load_cache()
+                k = key(n, hub, MESH)
+                if k in cache:
+                    continue
+                d = fam[n].with_changes(**{"load.hub_rotation": hub})
+                try:
+                    cache[k] = run_ccx(d, MESH)
+                except Exception as exc:  # noqa: BLE001 - recorded, the family goes on
+                    cache[k] = {"error": str(exc)}
+                cache = {**load_cache(), k: cache[k]}
+                CACHE.parent.mkdir(exist_ok=True)
+                CACHE.write_text(json.dumps(cache, indent=1, sort_keys=True))
+                print(n, hub, cache[k], flush=True)
+        return 0
+    cache = load_cache()
+
+    def ref(n: str, hub: str) -> dict[str, Any] | None:
+        c = cache.get(key(n, hub, MESH))
+        return c if c and "error" not in c else None
+
+    def errors(wedge: float, part: list[str], hub: str) -> tuple[np.ndarray, np.ndarray]:
+        ek, es = [], []
+        for n in part:
+            c = ref(n, hub)
+            if c is None:
+                continue
+            k, s = beam(fam[n].with_changes(**{"load.hub_rotation": hub}), "fused", wedge)
+            ek.append(k / c["K_N_per_mm"] - 1.0)
+            es.append(s / c["max_stress_MPa"] - 1.0)
+        return np.array(ek), np.array(es)
+
+    fit = [n for n in names if n in FIT]
+    if a.wedge is None:
+        grid = np.round(np.arange(0.0, 1.001, 0.05), 3)
+        scores = [float(np.max(np.abs(errors(float(c), fit, "locked")[0])))
+                  for c in grid]
+        wedge = float(grid[int(np.argmin(scores))])
+    else:
+        wedge = a.wedge
+    print(f"wedge_gap = {wedge} (fitted on {', '.join(fit)}: max |K error| on the fit part)\n")
+    for hub in hubs:
+        print(f"hub {hub}:\n")
+        print("| design | part | probes | one-piece K (N/mm) | embedded K | fused K | "
+              "error | one-piece peak (MPa) | fused peak | error |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
+        stats: dict[str, list[tuple[float, float]]] = {"fit": [], "validation": []}
+        for n in names:
+            c = ref(n, hub)
+            d = fam[n].with_changes(**{"load.hub_rotation": hub})
+            ke, _ = beam(d, "embedded", 0.0)
+            kf, sf = beam(d, "fused", wedge)
+            part = "fit" if n in FIT else "validation"
+            if c is None:
+                print(f"| {n} | {part} | {CHANGES[n][1]} | not run | {ke:.3f} | {kf:.3f} "
+                      "| | | | |")
+                continue
+            k0, s0 = c["K_N_per_mm"], c["max_stress_MPa"]
+            stats[part].append((kf / k0 - 1.0, sf / s0 - 1.0))
+            print(f"| {n} | {part} | {CHANGES[n][1]} | {k0:.3f} | {ke:.3f} ({ke / k0 - 1:+.1%}) "
+                  f"| {kf:.3f} | **{kf / k0 - 1:+.1%}** | {s0:.2f} | {sf:.2f} "
+                  f"| {sf / s0 - 1:+.1%} |")
+        print()
+        for part, v in stats.items():
+            if not v:
+                continue
+            e = np.array(v)
+            print(f"- {part} ({len(v)} designs): K error max |{np.max(np.abs(e[:, 0])):.1%}|"
+                  f", mean |{np.mean(np.abs(e[:, 0])):.1%}|; peak-stress error max "
+                  f"|{np.max(np.abs(e[:, 1])):.1%}|, mean |{np.mean(np.abs(e[:, 1])):.1%}|")
+        print()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
