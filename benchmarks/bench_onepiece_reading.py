@@ -5,9 +5,12 @@ the first load angle, hub locked and free.
     python benchmarks/bench_onepiece_reading.py --ccx [--hub locked,free] [--only a,b]
     python benchmarks/bench_onepiece_reading.py            # the markdown tables
 
-``--ccx`` runs the missing ``calculix-onepiece`` cases one at a time (plane stress, the
-coarse one-piece mesh ``MESH`` below: checked within 0.5 % of the default mesh on the
-thesis wheel, docs/analysis.md) and caches every result in
+The comparison is linear: every design at ``LOAD_N`` (2 N, one NLGEOM increment in ccx: six
+times cheaper than the nominal 200 N, and the readings are about the small-strain
+stiffness; peak stresses are reported scaled to 200 N). ``--ccx`` runs the missing
+``calculix-onepiece`` cases one at a time (plane stress, the coarse one-piece mesh ``MESH``
+below: checked against the finer mesh on the thesis wheel, docs/analysis.md) and caches
+every result in
 ``benchmarks/onepiece/onepiece_cache.json``, so nothing is computed twice. Without
 ``--ccx`` the tables use the cache and the beam solver only (a second): the wedge constant
 ``joints.wedge_gap`` fitted on ``FIT`` (hub locked) and the errors of the fit and of the
@@ -37,6 +40,10 @@ from inwheel.solvers import analyze  # noqa: E402
 CACHE = Path(__file__).resolve().parent / "onepiece" / "onepiece_cache.json"
 # the coarse one-piece mesh of the family (rings 8 mm, aspect 6 mid-spring, 1 H joint zones)
 MESH = MeshOptions(ring_size=8.0, aspect=6.0, joint_zone=1.0)
+# the finer mesh it is checked against (rings 4 mm as docs/calculix.md, default aspect, zones)
+FINE = MeshOptions(ring_size=4.0)
+LOAD_N = 2.0  # linear comparison (module doc)
+SCALE = 200.0 / LOAD_N  # stresses reported at 200 N
 
 
 def key(name: str, hub: str, mesh: MeshOptions) -> str:
@@ -49,20 +56,22 @@ def load_cache() -> dict[str, Any]:
 
 def run_ccx(d: Design, mesh: MeshOptions) -> dict[str, Any]:
     t0 = time.perf_counter()
-    r = analyze_calculix(d, "calculix-onepiece", CalculixOptions(mesh=mesh), curve=False)
+    r = analyze_calculix(d, "calculix-onepiece",
+                         CalculixOptions(mesh=mesh, initial=1.0, maximum=1.0), curve=False)
     det = r.details
-    return {"K_N_per_mm": float(r.stiffness_N_per_mm[0]),
-            "max_stress_MPa": float(r.max_stress_MPa),
+    return {"K_N_per_mm": float(r.response.stiffness_N_per_mm[0]),
+            "max_stress_MPa": SCALE * float(r.response.max_stress_MPa),
             "max_stress_s_mm": float(det.von_mises_no_corners.s_mm),
-            "max_stress_with_corners_MPa": float(det.von_mises_all.value),
+            "max_stress_with_corners_MPa": SCALE * float(det.von_mises_all.value),
             "nodes": det.n_nodes, "wall_s": time.perf_counter() - t0,
             "mesh": asdict(mesh)}
 
 
 def beam(d: Design, clamp: str, wedge: float, width: str = "plane") -> tuple[float, float]:
+    """K (N/mm) and peak stress at 200 N (MPa, linear) of the beam model at ``LOAD_N``."""
     r = analyze(d.with_changes(**{"joints.clamp": clamp, "joints.wedge_gap": wedge,
                                   "mesh.width": width}), curve=False, torsion=False)
-    return float(r.stiffness_N_per_mm[0]), float(r.max_stress_MPa)
+    return float(r.stiffness_N_per_mm[0]), SCALE * float(r.max_stress_MPa)
 
 
 def main() -> int:
@@ -71,6 +80,8 @@ def main() -> int:
     ap.add_argument("--ccx", action="store_true")
     ap.add_argument("--hub", default="locked")
     ap.add_argument("--only", default="")
+    ap.add_argument("--mesh-check", action="store_true",
+                    help="with --ccx: the thesis wheel on the finer mesh FINE too")
     ap.add_argument("--wedge", type=float, default=None,
                     help="use this wedge_gap instead of fitting it")
     a = ap.parse_args()
@@ -78,15 +89,18 @@ def main() -> int:
     names = [n for n in fam if not a.only or n in a.only.split(",")]
     hubs = a.hub.split(",")
     if a.ccx:
-        for hub in hubs:
-            for n in names:
+        todo = [(n, hub, MESH) for hub in hubs for n in names]
+        if a.mesh_check:
+            todo.insert(1, ("thesis", "locked", FINE))
+        for n, hub, mesh in todo:
+            if True:
                 cache = load_cache()
-                k = key(n, hub, MESH)
+                k = key(n, hub, mesh)
                 if k in cache:
                     continue
                 d = fam[n].with_changes(**{"load.hub_rotation": hub})
                 try:
-                    cache[k] = run_ccx(d, MESH)
+                    cache[k] = run_ccx(d, mesh)
                 except Exception as exc:  # noqa: BLE001 - recorded, the family goes on
                     cache[k] = {"error": str(exc)}
                 cache = {**load_cache(), k: cache[k]}
@@ -113,7 +127,7 @@ def main() -> int:
 
     fit = [n for n in names if n in FIT]
     if a.wedge is None:
-        grid = np.round(np.arange(0.0, 1.001, 0.05), 3)
+        grid = np.round(np.arange(-0.5, 1.001, 0.025), 3)
         scores = [float(np.max(np.abs(errors(float(c), fit, "locked")[0])))
                   for c in grid]
         wedge = float(grid[int(np.argmin(scores))])

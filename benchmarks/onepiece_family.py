@@ -49,8 +49,10 @@ CHANGES: dict[str, tuple[dict[str, Any], str]] = {
 FIT = ("thesis", "s0", "r90h0", "bodies", "n9", "relaxed6")
 
 
-def family() -> dict[str, Design]:
-    """Every design of the family, one load angle (the first), 240 elements per spring."""
+def family(load_N: float = 2.0) -> dict[str, Design]:
+    """Every design of the family at ``load_N`` (default 2 N: the linear comparison of
+    benchmarks/bench_onepiece_reading.py), one load angle (the first), 240 elements per
+    spring."""
     base = load_design(ROOT / "examples/handtruck_fixed.toml")
     out: dict[str, Design] = {}
     for name, (ch, _) in CHANGES.items():
@@ -58,5 +60,6 @@ def family() -> dict[str, Design]:
             d = load_design(ROOT / "benchmarks/onepiece/optimized_fixed.toml")
         else:
             d = base.with_changes(**ch)
-        out[name] = d.with_changes(**{"load.angles": 1, "mesh.elements": 240})
+        out[name] = d.with_changes(**{"load.angles": 1, "mesh.elements": 240,
+                                      "load.value": load_N, "load.max_load": None})
     return out

@@ -300,7 +300,7 @@ _TABLES: dict[str, schema.Table] = {
         "hub": Field(aliases=("HUB_J",), codes=((0, "fixed"), (1, "revolute"))),
         "rim": Field(aliases=("RIM_J",), codes=((0, "fixed"), (1, "revolute"))),
         "pin_radius": Field("mm", ge=0, le=MM, aliases=("RJ",)),
-        "wedge_gap": Field("section heights", ge=0, le=10),
+        "wedge_gap": Field("section heights", ge=-1, le=10),
     }),
     "load": schema.Table(LoadSpec, {
         "type": Field(aliases=("OB_V",), codes=((1, "force"), (0, "displacement"))),

@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import solve_bvp
 
 from inwheel.beam.model import build_beam_model
-from inwheel.beam.width import CLAMP_DECAY, anticlastic_g, plate_factor, plate_lambda
+from inwheel.beam.width import anticlastic_g, clamp_decay, plate_factor, plate_lambda
 from inwheel.design import Design
 from inwheel.geometry.spoke import ROOT_LENGTH, build_spoke
 
@@ -51,6 +51,24 @@ def test_anticlastic_g_solves_the_strip_equation(lam: float) -> None:
     assert sol.success
     g_num = -sol.sol(lam)[1] / (nk * lam)
     assert anticlastic_g(lam) == pytest.approx(g_num, rel=1e-6)
+
+
+def test_clamp_decay_root() -> None:
+    """μ₁ = 1/(2 ℓ/B) solves (3 + ν) sin 2μ = 2 (1 − ν) μ, the free-edge plate strip's
+    symmetric edge solution e^{−γs}(A cos γz + C γz sin γz) (M_z = V_z = 0 at z = ±B/2)."""
+    for nu in (0.0, 0.3, 0.35, 0.45):
+        mu = 0.5 / clamp_decay(nu)
+        assert (3 + nu) * math.sin(2 * mu) == pytest.approx(2 * (1 - nu) * mu, abs=1e-12)
+    assert clamp_decay(NU) == pytest.approx(0.5 / 1.3052315, rel=1e-6)
+    # the edge conditions themselves, in the mode with γ b = μ (b = B/2 = 1)
+    mu, nu = 0.5 / clamp_decay(NU), NU
+    # M_z ∝ w_zz + ν w_ss, V_z ∝ w_zzz + (2 − ν) w_ssz for w = e^{−μs}(A cos μz + C μz sin μz)
+    c, s = math.cos(mu), math.sin(mu)
+    m = np.array([
+        [-mu**2 * c + nu * mu**2 * c, mu**2 * (2 * c - mu * s) + nu * mu**3 * s],
+        [mu**3 * s + (2 - nu) * (-mu**3 * s),
+         mu**3 * (-3 * s - mu * c) + (2 - nu) * mu**3 * (s + mu * c)]])
+    assert abs(np.linalg.det(m)) < 1e-9 * np.abs(m).max() ** 2
 
 
 def test_plate_lambda_by_hand() -> None:
@@ -112,12 +130,12 @@ def test_element_factors(fixed_design: Design) -> None:
     assert plane.EI[0] == pytest.approx(ei0 * L / (L + sp.root_rim), rel=1e-12)
     assert plane.EI[-1] == pytest.approx(ei0 * L / (L + sp.root_hub), rel=1e-12)
     assert np.allclose(plane.EI[1:-1], ei0, rtol=1e-12)
-    # a straight spring in plate mode: only the clamps' restraint, decaying over 0.25 B
+    # a straight spring in plate mode: only the clamps' restraint, decaying over 0.383 B
     emb = build_spoke(_radial(fixed_design, "embedded", 0.0))
     plate = build_beam_model(emb, mat, 20, width="plate")
     s_mid = 0.5 * (plate.s[:-1] + plate.s[1:])
     dist = np.minimum(s_mid - emb.s_rim, emb.s_hub - s_mid)
-    want = (1 - NU**2 * (1 - np.exp(-dist / (CLAMP_DECAY * 40.0)))) / (1 - NU**2)
+    want = (1 - NU**2 * (1 - np.exp(-dist / (clamp_decay(NU) * 40.0)))) / (1 - NU**2)
     assert np.allclose(plate.EI / ei0, want, rtol=1e-9)
     # curved: the thesis spring's plate factor exceeds the clamp-only one mid-spring
     cur = build_beam_model(build_spoke(fixed_design), mat, 50, width="plate")

@@ -26,18 +26,23 @@ Near a clamp (the end section held through the width: the 3D model's clamped fac
 body of a one-piece wheel) the anticlastic curvature is prevented as well: the section
 is in plane strain there, and the restraint decays along the spring over a length set by
 the width. The beam model takes it as g_eff(s) = g · (1 − exp(−d / ℓ)), d the arc distance
-to the nearest joint end, ℓ = ``CLAMP_DECAY`` × B (docs/analysis.md, *The real width*).
+to the nearest joint end. ℓ is the decay length of the slowest symmetric edge solution of a
+flat plate strip with free edges, w = e^{−γ s} (A cos γz + C γz sin γz): the free-edge
+conditions M_z = 0, V_z = 0 at z = ±B/2 give (3 + ν) sin 2μ = 2 (1 − ν) μ, μ = γB/2, whose
+real root is μ₁ = 1.3052 for ν = 0.35, so ℓ = B / (2 μ₁) = 0.383 B (:func:`clamp_decay`;
+docs/analysis.md, *The real width*).
 """
 
 from __future__ import annotations
 
+import math
+from functools import lru_cache
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
 
 FloatArray = NDArray[np.float64]
-
-# decay length of the clamp's anticlastic restraint, in widths B (docs/analysis.md)
-CLAMP_DECAY = 0.25
 
 _ASYMPTOTIC = 20.0  # above this λ, g = 1/λ to double precision (the terms are e^{-2λ})
 
@@ -67,6 +72,20 @@ def anticlastic_g(lam: ArrayLike) -> FloatArray:
     return out
 
 
+@lru_cache(maxsize=64)
+def clamp_decay(nu: float) -> float:
+    """ℓ / B, the clamp restraint's decay length in widths: 1/(2 μ₁), μ₁ the real root in
+    (π/4, π/2) of (3 + ν) sin 2μ = 2 (1 − ν) μ (module doc); 0.3831 for ν = 0.35."""
+    if not -1.0 < nu < 0.5:
+        raise ValueError(f"Poisson's ratio {nu} outside (-1, 0.5)")
+
+    def f(m: float) -> float:
+        return (3.0 + nu) * math.sin(2.0 * m) - 2.0 * (1.0 - nu) * m
+
+    # f(π/4) = 3 + ν − (1 − ν) π/2 > 0 and f(π/2) = −(1 − ν) π < 0 for ν in (−1, 0.5)
+    return 0.5 / brentq(f, 0.25 * math.pi, 0.5 * math.pi, xtol=1e-14)
+
+
 def plate_lambda(curvature: ArrayLike, width: float, height: ArrayLike, nu: float
                  ) -> FloatArray:
     """λ = βB/2 with β⁴ = 3 (1 − ν²) κ² / H² (κ = 1/R, mm⁻¹; B, H in mm)."""
@@ -83,5 +102,5 @@ def plate_factor(curvature: ArrayLike, width: float, height: ArrayLike, nu: floa
     g = anticlastic_g(plate_lambda(curvature, width, height, nu))
     if clamp_distance is not None:
         d = np.asarray(clamp_distance, dtype=float)
-        g = g * (1.0 - np.exp(-d / (CLAMP_DECAY * width)))
+        g = g * (1.0 - np.exp(-d / (clamp_decay(nu) * width)))
     return (1.0 - nu * nu * g) / (1.0 - nu * nu)

@@ -34,9 +34,9 @@ def register(sub: Any) -> None:
     p.add_argument("--hub", choices=["locked", "free"],
                    help="hub rotation: locked (thesis ANSYS model) or free (bearing)")
     p.add_argument("--load", type=float, help="load value (N for force, mm for displacement)")
-    p.add_argument("--clamp", choices=["keypoint", "embedded"],
-                   help="fixed-joint clamping: at the keypoint, or where the spring leaves "
-                        "the hub/rim material")
+    p.add_argument("--clamp", choices=["keypoint", "embedded", "fused"],
+                   help="fixed-joint clamping: at the keypoint, where the centerline leaves "
+                        "the hub/rim material, or fused (the one-piece wheel's reading)")
     p.add_argument("--elements", type=int, help="elements per spring (overrides mesh.elements)")
     from inwheel.solvers import REGISTRY
 
