@@ -46,8 +46,14 @@ LOAD_N = 2.0  # linear comparison (module doc)
 SCALE = 200.0 / LOAD_N  # stresses reported at 200 N
 
 
-def key(name: str, hub: str, mesh: MeshOptions) -> str:
-    return f"{name}|{hub}|ring{mesh.ring_size}|aspect{mesh.aspect}|zone{mesh.joint_zone}"
+def key(name: str, hub: str, mesh: MeshOptions, half_pitch: bool = False) -> str:
+    k = f"{name}|{hub}|ring{mesh.ring_size}|aspect{mesh.aspect}|zone{mesh.joint_zone}"
+    return k + "|half-pitch" if half_pitch else k
+
+
+def at_half_pitch(d: Design) -> Design:
+    """The load turned by half a spring pitch (the last of the design's load angles)."""
+    return d.with_changes(**{"load.direction": d.load.direction + 180.0 / d.wheel.n_spokes})
 
 
 def load_cache() -> dict[str, Any]:
@@ -67,10 +73,13 @@ def run_ccx(d: Design, mesh: MeshOptions) -> dict[str, Any]:
             "mesh": asdict(mesh)}
 
 
-def beam(d: Design, clamp: str, wedge: float, width: str = "plane") -> tuple[float, float]:
-    """K (N/mm) and peak stress at 200 N (MPa, linear) of the beam model at ``LOAD_N``."""
+def beam(d: Design, clamp: str, wedge: float, width: str = "plane",
+         curved: bool = True) -> tuple[float, float]:
+    """K (N/mm) and peak stress at 200 N (MPa, linear) of the beam model at ``LOAD_N``
+    (``curved``: with the curved bar's inner-fibre factor, ``mesh.curved_stress``)."""
     r = analyze(d.with_changes(**{"joints.clamp": clamp, "joints.wedge_gap": wedge,
-                                  "mesh.width": width}), curve=False, torsion=False)
+                                  "mesh.width": width, "mesh.curved_stress": curved}),
+                curve=False, torsion=False)
     return float(r.stiffness_N_per_mm[0]), SCALE * float(r.max_stress_MPa)
 
 
@@ -80,6 +89,8 @@ def main() -> int:
     ap.add_argument("--ccx", action="store_true")
     ap.add_argument("--hub", default="locked")
     ap.add_argument("--only", default="")
+    ap.add_argument("--half-pitch", default="",
+                    help="with --ccx: these designs also with the load at half a pitch")
     ap.add_argument("--mesh-check", action="store_true",
                     help="with --ccx: the thesis wheel on the finer mesh FINE too")
     ap.add_argument("--wedge", type=float, default=None,
@@ -89,16 +100,18 @@ def main() -> int:
     names = [n for n in fam if not a.only or n in a.only.split(",")]
     hubs = a.hub.split(",")
     if a.ccx:
-        todo = [(n, hub, MESH) for hub in hubs for n in names]
+        todo = [(n, hub, MESH, False) for hub in hubs for n in names]
         if a.mesh_check:
-            todo.insert(1, ("thesis", "locked", FINE))
-        for n, hub, mesh in todo:
+            todo.insert(1, ("thesis", "locked", FINE, False))
+        todo += [(n, hub, MESH, True) for hub in hubs for n in a.half_pitch.split(",") if n]
+        for n, hub, mesh, half in todo:
             if True:
                 cache = load_cache()
-                k = key(n, hub, mesh)
+                k = key(n, hub, mesh, half)
                 if k in cache:
                     continue
                 d = fam[n].with_changes(**{"load.hub_rotation": hub})
+                d = at_half_pitch(d) if half else d
                 try:
                     cache[k] = run_ccx(d, mesh)
                 except Exception as exc:  # noqa: BLE001 - recorded, the family goes on
@@ -137,14 +150,16 @@ def main() -> int:
     for hub in hubs:
         print(f"hub {hub}:\n")
         print("| design | part | probes | one-piece K (N/mm) | embedded K | fused K | "
-              "error | one-piece peak (MPa) | fused peak | error |")
-        print("|---|---|---|---|---|---|---|---|---|---|")
+              "error | one-piece peak (MPa) | fused peak, curved bar | error | "
+              "(straight-bar fibre) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|")
         stats: dict[str, list[tuple[float, float]]] = {"fit": [], "validation": []}
         for n in names:
             c = ref(n, hub)
             d = fam[n].with_changes(**{"load.hub_rotation": hub})
             ke, _ = beam(d, "embedded", 0.0)
             kf, sf = beam(d, "fused", wedge)
+            _, sf_straight = beam(d, "fused", wedge, curved=False)
             part = "fit" if n in FIT else "validation"
             if c is None:
                 print(f"| {n} | {part} | {CHANGES[n][1]} | not run | {ke:.3f} | {kf:.3f} "
@@ -154,7 +169,16 @@ def main() -> int:
             stats[part].append((kf / k0 - 1.0, sf / s0 - 1.0))
             print(f"| {n} | {part} | {CHANGES[n][1]} | {k0:.3f} | {ke:.3f} ({ke / k0 - 1:+.1%}) "
                   f"| {kf:.3f} | **{kf / k0 - 1:+.1%}** | {s0:.2f} | {sf:.2f} "
-                  f"| {sf / s0 - 1:+.1%} |")
+                  f"| {sf / s0 - 1:+.1%} | {sf_straight / s0 - 1:+.1%} |")
+        for n in names:
+            c = cache.get(key(n, hub, MESH, True))
+            if not c or "error" in c:
+                continue
+            d = at_half_pitch(fam[n].with_changes(**{"load.hub_rotation": hub}))
+            kf, sf = beam(d, "fused", wedge)
+            k0, s0 = c["K_N_per_mm"], c["max_stress_MPa"]
+            print(f"| {n}, load at half a pitch | | spot check | {k0:.3f} | | {kf:.3f} | "
+                  f"**{kf / k0 - 1:+.1%}** | {s0:.2f} | {sf:.2f} | {sf / s0 - 1:+.1%} | |")
         print()
         for part, v in stats.items():
             if not v:

@@ -4,6 +4,12 @@ widths B, heights H and curvatures.
 
     python benchmarks/bench_width.py --ccx     # run the missing cases (one ccx at a time)
     python benchmarks/bench_width.py           # the markdown table from the cache
+    python benchmarks/bench_width.py --ccx --wheels thesis,s0,...   # whole family wheels
+
+``--wheels``: designs of the one-piece family (benchmarks/onepiece_family.py), linear (2 N,
+one increment), hub locked, ``calculix`` against ``calculix-3d`` (2 layers graded 2 : 1):
+the width law on whole wheels with the ``embedded`` clamp (the one-piece 3D wheel is beyond
+the machine's budget, docs/calculix.md).
 
 Per case: K of the plane-stress model (``calculix``, thin slice) and of the solid model
 (half width, C3D20R, 2 layers graded 2 : 1: converged to 1e-4, docs/calculix.md), the ratio
@@ -70,6 +76,20 @@ def run(d: Design) -> dict[str, Any]:
             "solid_wall_s": time.perf_counter() - t1}
 
 
+def run_wheel(d: Design) -> dict[str, Any]:
+    from inwheel.calculix.solve import CalculixOptions, analyze_calculix
+
+    out: dict[str, Any] = {}
+    for solver in ("calculix", "calculix-3d"):
+        t0 = time.perf_counter()
+        r = analyze_calculix(d, solver, CalculixOptions(
+            solid=SolidOptions(layers=2, grading=2.0), initial=1.0, maximum=1.0),
+            curve=False).response
+        out[solver] = {"K_N_per_mm": float(r.stiffness_N_per_mm[0]),
+                       "wall_s": time.perf_counter() - t0}
+    return out
+
+
 def beam_k(d: Design, width: str) -> float:
     r = analyze(d.with_changes(**{"mesh.width": width}), curve=False, torsion=False)
     return float(r.stiffness_N_per_mm[0])
@@ -79,8 +99,48 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ccx", action="store_true")
+    ap.add_argument("--wheels", default="", help="family designs (comma-separated)")
     a = ap.parse_args()
     cache: dict[str, Any] = json.loads(CACHE.read_text()) if CACHE.exists() else {}
+    if a.wheels:
+        import sys
+
+        sys.path.insert(0, str(ROOT / "benchmarks"))
+        from onepiece_family import family
+
+        fam = family()
+        names = [n for n in a.wheels.split(",") if n in fam]
+        if a.ccx:
+            for n in names:
+                k = f"wheel {n}"
+                if k in cache:
+                    continue
+                try:
+                    cache[k] = run_wheel(fam[n])
+                except Exception as exc:  # noqa: BLE001 - recorded, the others go on
+                    cache[k] = {"error": str(exc)}
+                CACHE.parent.mkdir(exist_ok=True)
+                CACHE.write_text(json.dumps(cache, indent=1, sort_keys=True))
+                print(n, cache[k], flush=True)
+            return 0
+        print("| wheel (2 N, hub locked, embedded) | calculix K (N/mm) | calculix-3d K | "
+              "3D / plane | beam plate / plane | beam plate K | vs calculix-3d |")
+        print("|---|---|---|---|---|---|---|")
+        we = []
+        for n in names:
+            c = cache.get(f"wheel {n}")
+            bp, bw = beam_k(fam[n], "plane"), beam_k(fam[n], "plate")
+            if not c or "error" in c:
+                print(f"| {n} | not run | | | {bw / bp:.4f} | {bw:.3f} | |")
+                continue
+            kp, k3 = c["calculix"]["K_N_per_mm"], c["calculix-3d"]["K_N_per_mm"]
+            we.append(bw / k3 - 1.0)
+            print(f"| {n} | {kp:.3f} | {k3:.3f} | {k3 / kp:.4f} | {bw / bp:.4f} | {bw:.3f} | "
+                  f"**{bw / k3 - 1:+.2%}** |")
+        if we:
+            print(f"\nbeam plate vs calculix-3d: max |{np.max(np.abs(we)):.2%}|, mean "
+                  f"|{np.mean(np.abs(we)):.2%}| over {len(we)} wheels")
+        return 0
     if a.ccx:
         for n in CASES:
             if n in cache:

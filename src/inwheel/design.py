@@ -161,11 +161,14 @@ class MeshSpec:
     thesis's reading) or ``plate`` (the real width B: a curved strip resists its anticlastic
     curvature, EI_eff between EI and EI/(1 − ν²) from the shallow-shell boundary layer, per
     element from the local curvature, plus the clamps' restraint; docs/analysis.md,
-    *The real width*)."""
+    *The real width*). ``curved_stress``: the fibre stress with the curved bar's (Winkler)
+    inner-fibre factor from the node's initial curvature (≈ 1 + H/(3R); matters where
+    H/R > 0.1; docs/analysis.md, *The fused clamp*)."""
 
     elements: int = 50
     shear: bool = True
     width: WidthMode = "plane"
+    curved_stress: bool = False
 
 
 @dataclass(frozen=True)

@@ -142,3 +142,23 @@ def test_element_factors(fixed_design: Design) -> None:
     base = build_beam_model(build_spoke(fixed_design), mat, 50)
     ratio = cur.EI / base.EI
     assert np.all((ratio > 1.0) & (ratio <= 1 / (1 - NU**2) + 1e-12))
+
+
+def test_winkler_factor() -> None:
+    """The curved bar's inner-fibre factor: 1 + H/(3R) for H ≪ R, and by hand at
+    H/R = 0.6 (R = 1): r_i = 0.7, r_o = 1.3, r_n = 0.6/ln(13/7), e = 1 − r_n,
+    k = (r_n − r_i) H / (6 e r_i)."""
+    from inwheel.beam.model import winkler_factor
+
+    assert winkler_factor(np.array([0.0]), np.array([2.0]))[0] == 1.0
+    assert winkler_factor(np.array([1e-4]), np.array([2.0]))[0] == pytest.approx(
+        1 + 2e-4 / 3, abs=1e-8)
+    # smooth and monotonic from the straight bar up (no cancellation at small H/R)
+    k = winkler_factor(np.geomspace(1e-5, 0.5, 200), np.ones(200))
+    assert np.all(np.diff(k) > 0)
+    assert np.allclose((k - 1) / np.geomspace(1e-5, 0.5, 200), 1 / 3, rtol=0.15)
+    rn = 0.6 / math.log(1.3 / 0.7)
+    want = (rn - 0.7) * 0.6 / (6 * (1 - rn) * 0.7)
+    assert winkler_factor(np.array([-0.3]), np.array([2.0]))[0] == pytest.approx(want,
+                                                                                 rel=1e-12)
+    assert want == pytest.approx(1.2437, abs=1e-3)

@@ -17,7 +17,7 @@ EI₀ → EI₀ L₀ / (L₀ + ΔL), the same end rotation under the end moment.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -42,6 +42,8 @@ class BeamModel:
     height at the nodes (where stresses are evaluated).
     Joints: ``rim_revolute``/``hub_revolute``; ``a_r`` = X0[0] − rim pin, ``a_h`` = X0[n] −
     hub pin, ``P_h`` the hub pin, ``Xc`` = X0[n] (the hub centre is the origin).
+    ``bend_factor`` (n+1,) or None: the bending stress's factor at the nodes (the curved
+    bar's inner-fibre factor, :func:`winkler_factor`, with ``curved_stress``; None = 1).
     ``spring``: the same arrays packed for the compiled kernels (:class:`kernels.Spring`)."""
 
     X0: FloatArray
@@ -64,6 +66,7 @@ class BeamModel:
     a_h: FloatArray
     P_h: FloatArray
     Xc: FloatArray
+    bend_factor: FloatArray | None = None
 
     @cached_property
     def spring(self) -> Spring:
@@ -125,10 +128,37 @@ def from_nodes(X0: FloatArray, EA: FloatArray, EI: FloatArray, GAs: FloatArray |
         a_r=X0[0] - rp, a_h=X0[-1] - hp, P_h=hp.copy(), Xc=X0[-1].copy())
 
 
+def winkler_factor(curvature: FloatArray, height: FloatArray) -> FloatArray:
+    """Inner-fibre bending stress of a curved bar of rectangular section over the straight
+    bar's 6M/(B H²) (Winkler): with the centroid radius R = 1/|κ|, r_i = R − H/2,
+    r_o = R + H/2, the neutral radius r_n = H / ln(r_o/r_i) and e = R − r_n,
+    σ_i = M (r_n − r_i) / (B H e r_i); ≈ 1 + H/(3R) for H ≪ R, 1 for a straight bar."""
+    h = np.abs(np.asarray(curvature, dtype=float)) * np.asarray(height, dtype=float)  # H/R
+    x = np.minimum(h, 1.999)  # H < 2R: the outline check rejects a crossing
+    y = 0.5 * x
+    # ln(r_o/r_i) = 2 atanh(y) (R = 1); e = 1 − r_n = (2 atanh y − 2y)/(2 atanh y), and the
+    # difference 2 atanh y − 2y = 2 Σ_{k≥1} y^{2k+1}/(2k+1) without cancellation for y < ½
+    diff = np.zeros_like(y)
+    yk = y.copy()
+    for k in range(1, 40):
+        yk = yk * y * y
+        diff += 2.0 * yk / (2 * k + 1)
+    at2 = 2.0 * np.arctanh(y)
+    diff = np.where(y < 0.5, diff, at2 - x)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        e = diff / at2
+        rn = 1.0 - e
+        ri = 1.0 - y
+        k = (rn - ri) * x / (6.0 * e * ri)
+    return np.where(h > 1e-6, k, 1.0 + h / 3.0)
+
+
 def build_beam_model(spoke: Spoke, material: Material, elements: int,
-                     shear: bool = True, width: str = "plane") -> BeamModel:
+                     shear: bool = True, width: str = "plane",
+                     curved_stress: bool = False) -> BeamModel:
     """Mesh the flexible part of ``spoke`` with ``elements`` beam elements. ``width``:
-    ``plane`` (plane stress) or ``plate`` (the curved strip's width effect, module doc)."""
+    ``plane`` (plane stress) or ``plate`` (the curved strip's width effect, module doc).
+    ``curved_stress``: the fibre stress with the curved bar's inner-fibre factor."""
     s = np.linspace(spoke.s_rim, spoke.s_hub, elements + 1)
     X0 = spoke.spline.point_at(s)
     s_mid = 0.5 * (s[:-1] + s[1:])
@@ -148,7 +178,11 @@ def build_beam_model(spoke: Spoke, material: Material, elements: int,
         EI[0] *= Lel / (Lel + spoke.root_rim)
         EI[-1] *= Lel / (Lel + spoke.root_hub)
     GAs = material.G * SHEAR_COEFFICIENT * A if shear else None
-    return from_nodes(X0, EA, EI, GAs, H=H, B=B, s=s, H_nodes=spoke.height_at(s),
-                      rim_revolute=spoke.rim_joint == "revolute",
-                      hub_revolute=spoke.hub_joint == "revolute",
-                      rim_pin=spoke.rim_pin, hub_pin=spoke.hub_pin)
+    h_nodes = spoke.height_at(s)
+    m = from_nodes(X0, EA, EI, GAs, H=H, B=B, s=s, H_nodes=h_nodes,
+                   rim_revolute=spoke.rim_joint == "revolute",
+                   hub_revolute=spoke.hub_joint == "revolute",
+                   rim_pin=spoke.rim_pin, hub_pin=spoke.hub_pin)
+    if curved_stress:
+        m = replace(m, bend_factor=winkler_factor(spoke.spline.curvature_at(s), h_nodes))
+    return m

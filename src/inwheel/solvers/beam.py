@@ -44,9 +44,12 @@ def element_stress(model: BeamModel, forces: FloatArray) -> FloatArray:
     (…, n, 3) = (N, M1, M2): |N|/A + |M|/(B·H²/6) with the section of the end's node."""
     h1, h2 = model.H_nodes[:-1], model.H_nodes[1:]
     b = model.B
+    w1, w2 = 6.0 / (b * h1**2), 6.0 / (b * h2**2)
+    if model.bend_factor is not None:  # the curved bar's inner fibre (mesh.curved_stress)
+        w1, w2 = w1 * model.bend_factor[:-1], w2 * model.bend_factor[1:]
     axial = np.abs(forces[..., 0])
-    return np.stack([axial / (b * h1) + np.abs(forces[..., 1]) * 6.0 / (b * h1**2),
-                     axial / (b * h2) + np.abs(forces[..., 2]) * 6.0 / (b * h2**2)], axis=-1)
+    return np.stack([axial / (b * h1) + np.abs(forces[..., 1]) * w1,
+                     axial / (b * h2) + np.abs(forces[..., 2]) * w2], axis=-1)
 
 
 def node_stress(model: BeamModel, forces: FloatArray) -> FloatArray:
@@ -70,7 +73,7 @@ def prepare(design: Design, check: bool = True) -> Prepared:
     """Geometry (with every check unless ``check`` is false) and the beam model: 5–9 ms."""
     geom = build_wheel(design, check=check)
     model = build_beam_model(geom.spoke, design.material, design.mesh.elements,
-                             design.mesh.shear, design.mesh.width)
+                             design.mesh.shear, design.mesh.width, design.mesh.curved_stress)
     return Prepared(design, geom, "beam", model)
 
 
