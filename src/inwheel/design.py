@@ -128,7 +128,7 @@ class JointSpec:
     rim: JointType = "fixed"
     pin_radius: float = 5.0
     clamp: ClampMode = "embedded"
-    wedge_gap: float = 0.0
+    wedge_gap: float = -0.05
 
 
 @dataclass(frozen=True)

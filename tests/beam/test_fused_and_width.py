@@ -111,11 +111,12 @@ def test_fused_clamp_on_tangential_ends_sits_before_the_centerline_exit(
     fus = build_spoke(fixed_design.with_changes(**{"joints.clamp": "fused"}))
     # the near fibre of a tangential end reaches the body long before the centerline does
     assert fus.s_rim > emb.s_rim + 5.0 and fus.s_hub < emb.s_hub - 1.0
-    # where the fibre touches: the clamp section's near fibre lies on the rim body circle
+    # the clamp section's near fibre lies wedge_gap × H inside the rim body circle
     c, n = fus.spline.frame_at(np.array([fus.s_rim]))
     hh = 0.5 * float(fus.height_at(fus.s_rim))
     r = max(np.linalg.norm(c[0] + hh * n[0]), np.linalg.norm(c[0] - hh * n[0]))
-    assert r == pytest.approx(fixed_design.wheel.rim_body, abs=2e-3)
+    gap = fixed_design.joints.wedge_gap * 2 * hh
+    assert r == pytest.approx(fixed_design.wheel.rim_body - gap, abs=2e-3)
 
 
 def test_element_factors(fixed_design: Design) -> None:
