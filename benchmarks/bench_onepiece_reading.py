@@ -43,12 +43,13 @@ MESH = MeshOptions(ring_size=8.0, aspect=6.0, joint_zone=1.0)
 # the finer mesh it is checked against (rings 4 mm as docs/calculix.md, default aspect, zones)
 FINE = MeshOptions(ring_size=4.0)
 LOAD_N = 2.0  # linear comparison (module doc)
-SCALE = 200.0 / LOAD_N  # stresses reported at 200 N
 
 
-def key(name: str, hub: str, mesh: MeshOptions, half_pitch: bool = False) -> str:
+def key(name: str, hub: str, mesh: MeshOptions, half_pitch: bool = False,
+        load: float = LOAD_N) -> str:
     k = f"{name}|{hub}|ring{mesh.ring_size}|aspect{mesh.aspect}|zone{mesh.joint_zone}"
-    return k + "|half-pitch" if half_pitch else k
+    k += "|half-pitch" if half_pitch else ""
+    return k if load == LOAD_N else k + f"|{load:g}N"
 
 
 def at_half_pitch(d: Design) -> Design:
@@ -62,13 +63,16 @@ def load_cache() -> dict[str, Any]:
 
 def run_ccx(d: Design, mesh: MeshOptions) -> dict[str, Any]:
     t0 = time.perf_counter()
-    r = analyze_calculix(d, "calculix-onepiece",
-                         CalculixOptions(mesh=mesh, initial=1.0, maximum=1.0), curve=False)
+    lin = d.load.value == LOAD_N
+    opts = CalculixOptions(mesh=mesh, initial=1.0, maximum=1.0) if lin else \
+        CalculixOptions(mesh=mesh)
+    r = analyze_calculix(d, "calculix-onepiece", opts, curve=False)
+    scale = 200.0 / d.load.value
     det = r.details
     return {"K_N_per_mm": float(r.response.stiffness_N_per_mm[0]),
-            "max_stress_MPa": SCALE * float(r.response.max_stress_MPa),
+            "max_stress_MPa": scale * float(r.response.max_stress_MPa),
             "max_stress_s_mm": float(det.von_mises_no_corners.s_mm),
-            "max_stress_with_corners_MPa": SCALE * float(det.von_mises_all.value),
+            "max_stress_with_corners_MPa": scale * float(det.von_mises_all.value),
             "nodes": det.n_nodes, "wall_s": time.perf_counter() - t0,
             "mesh": asdict(mesh)}
 
@@ -80,7 +84,7 @@ def beam(d: Design, clamp: str, wedge: float, width: str = "plane",
     r = analyze(d.with_changes(**{"joints.clamp": clamp, "joints.wedge_gap": wedge,
                                   "mesh.width": width, "mesh.curved_stress": curved}),
                 curve=False, torsion=False)
-    return float(r.stiffness_N_per_mm[0]), SCALE * float(r.max_stress_MPa)
+    return float(r.stiffness_N_per_mm[0]), 200.0 / d.load.value * float(r.max_stress_MPa)
 
 
 def main() -> int:
@@ -91,12 +95,17 @@ def main() -> int:
     ap.add_argument("--only", default="")
     ap.add_argument("--half-pitch", default="",
                     help="with --ccx: these designs also with the load at half a pitch")
+    ap.add_argument("--load", type=float, default=LOAD_N,
+                    help="load (N); other than 2 N: nonlinear, NLGEOM increments as "
+                         "analyze_calculix (a free hub turns only nonlinearly: the linear "
+                         "stiffness of N ≥ 3 equal springs has no translation–rotation "
+                         "coupling)")
     ap.add_argument("--mesh-check", action="store_true",
                     help="with --ccx: the thesis wheel on the finer mesh FINE too")
     ap.add_argument("--wedge", type=float, default=None,
                     help="use this wedge_gap instead of fitting it")
     a = ap.parse_args()
-    fam = family()
+    fam = family(a.load)
     names = [n for n in fam if not a.only or n in a.only.split(",")]
     hubs = a.hub.split(",")
     if a.ccx:
@@ -107,7 +116,7 @@ def main() -> int:
         for n, hub, mesh, half in todo:
             if True:
                 cache = load_cache()
-                k = key(n, hub, mesh, half)
+                k = key(n, hub, mesh, half, a.load)
                 if k in cache:
                     continue
                 d = fam[n].with_changes(**{"load.hub_rotation": hub})
@@ -124,7 +133,7 @@ def main() -> int:
     cache = load_cache()
 
     def ref(n: str, hub: str) -> dict[str, Any] | None:
-        c = cache.get(key(n, hub, MESH))
+        c = cache.get(key(n, hub, MESH, False, a.load))
         return c if c and "error" not in c else None
 
     def errors(wedge: float, part: list[str], hub: str) -> tuple[np.ndarray, np.ndarray]:
@@ -171,7 +180,7 @@ def main() -> int:
                   f"| {kf:.3f} | **{kf / k0 - 1:+.1%}** | {s0:.2f} | {sf:.2f} "
                   f"| {sf / s0 - 1:+.1%} | {sf_straight / s0 - 1:+.1%} |")
         for n in names:
-            c = cache.get(key(n, hub, MESH, True))
+            c = cache.get(key(n, hub, MESH, True, a.load))
             if not c or "error" in c:
                 continue
             d = at_half_pitch(fam[n].with_changes(**{"load.hub_rotation": hub}))
