@@ -119,9 +119,12 @@ class BeamSolver:
 
 def analyze_prepared(p: Prepared, *, curve: bool = True, torsion: bool = True,
                      curve_points: int = 12, torsion_angle_deg: float = 1.0,
-                     t0: float | None = None) -> WheelResponse:
+                     t0: float | None = None,
+                     solutions: list[HubSolution] | None = None) -> WheelResponse:
     """The beam analysis of a prepared design (see the module docstring); ``t0``: the
-    ``perf_counter`` time the reported ``wall_s`` counts from (default: now)."""
+    ``perf_counter`` time the reported ``wall_s`` counts from (default: now).
+    ``solutions``: a list that receives the converged solution of every load angle (the
+    design sensitivities start from them, :mod:`inwheel.sensitivity`)."""
     t0 = time.perf_counter() if t0 is None else t0
     d, model, geom = p.design, p.model, p.geometry
     free = d.load.hub_rotation == "free"
@@ -136,6 +139,8 @@ def analyze_prepared(p: Prepared, *, curve: bool = True, torsion: bool = True,
             s = sols[0]
             check_finite(f"beam solver, design {d.name}", travel_mm=s.z, force_N=s.z_force)
             check_travel(d, s.z[:1], s.z[1:2], s.path[:, 0], s.path[:, 1])
+    if solutions is not None:
+        solutions.extend(sols)
     K = np.array([s.z_force[0] / s.z[0] for s in sols])
     iters = sum(s.iterations for s in sols)
     cuts = sum(s.cuts for s in sols)
@@ -167,7 +172,11 @@ def analyze_prepared(p: Prepared, *, curve: bool = True, torsion: bool = True,
             ts = _solve(p, HubLoad.rotation(ang))
             vals.append(float(ts.z_force[2] / ang))
             iters += ts.iterations
-        tccw, tcw = vals
+        # a hub that turns freely (revolute pins at the centre) has no torsional stiffness:
+        # what the solve returns there is round-off (1e-17 N mm/rad), of either sign; below
+        # 1e-12 of the translational scale K R_R^2 it is reported as 0
+        scale = 1e-12 * abs(float(np.mean(K))) * d.wheel.rim_radius**2
+        tccw, tcw = (0.0 if abs(v) <= scale else v for v in vals)
     return make_response(
         d, geom, "beam", stiffness_N_per_mm=K,
         travel_mm=np.array([s.z[0] for s in sols]),
