@@ -45,7 +45,7 @@ beyond it and the stress at the maximum load ignore the contact).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 import numpy as np
@@ -148,6 +148,7 @@ class WheelResponse:
     ``warnings``: sentences about results to read with care (e.g. the hub reaching the rim on
     the way to the maximum load); empty when there is nothing to say.
     ``tread``: the wheel on a flat plate with its tread in series (None without ``[tread]``).
+    ``model``: what was modelled, as :func:`model_block` states it (JSON ``model``).
     """
 
     design: str
@@ -189,6 +190,7 @@ class WheelResponse:
     details: SolverDetails | None = None
     warnings: tuple[str, ...] = ()
     tread: TreadResponse | None = None
+    model: dict[str, object] = field(default_factory=dict)
 
     @property
     def load_unit(self) -> str:
@@ -254,6 +256,7 @@ class WheelResponse:
             "wall_s": self.wall_s,
             "warnings": list(self.warnings),
             "tread": None if self.tread is None else self.tread.to_json(),
+            "model": dict(self.model),
         }
         if self.details is not None:
             out[self.details.json_key] = self.details.to_json()
@@ -407,6 +410,7 @@ def make_response(design: Design, geometry: WheelGeometry, solver: str,
                      **{f"tread.{k}": v for k, v in vars(tread).items()})
     return WheelResponse(
         design=d.name, solver=solver, hub_rotation=d.load.hub_rotation, clamp=d.joints.clamp,
+        model=model_block(d, solver),
         joints=(d.joints.rim, d.joints.hub), load_type=d.load.type, load_value=d.load.value,
         load_direction_deg=d.load.direction,
         angles_deg=fluctuation_angles(d.wheel.n_spokes, d.load.angles),
@@ -448,3 +452,46 @@ def tread_response(design: Design, travel_mm: FloatArray, curve_travel_mm: Float
         law.tangent_stiffness_N_per_mm(dt), contact_half_length_mm=
         law.contact_half_length_mm(dt), curve_plate_travel_mm=curve_plate,
         notes=law.notes(dt))
+
+
+# the CalculiX models: (what the wheel is, how the width enters)
+_CCX_MODELS: dict[str, tuple[str, str]] = {
+    "calculix": ("springs between rigid hub and rim bodies", "plane stress"),
+    "calculix-beam": ("B32R beams between rigid hub and rim bodies", "plane stress"),
+    "calculix-onepiece": ("one piece: hub ring, springs and rim ring", "plane stress"),
+    "calculix-3d": ("springs between rigid hub and rim bodies", "3D bricks, real width"),
+    "calculix-onepiece-3d": ("one piece: hub ring, springs and rim ring",
+                             "3D bricks, real width"),
+}
+
+
+def model_block(design: Design, solver: str) -> dict[str, object]:
+    """What a solver modelled for ``design`` (the JSON ``model`` block, one line in
+    ``inwheel analyze``): ``wheel`` (the reading of the joints and bodies), ``width`` (plane
+    stress, or the real width), ``clamp`` (the fixed joints' clamp where the model has one,
+    else None), ``wedge_gap`` (section heights, ``fused`` only), ``curved_stress`` (the beam
+    model's curved-bar fibre stress), ``summary`` (one sentence). The beam model's defaults
+    read a fixed-joint wheel as the one-piece wheel at its real width (docs/analysis.md)."""
+    fixed = "fixed" in (design.joints.hub, design.joints.rim)
+    clamp = design.joints.clamp if fixed else None
+    if solver in _CCX_MODELS:
+        wheel, width = _CCX_MODELS[solver]
+        if "onepiece" in solver:
+            clamp = None
+        summary = f"CalculiX {solver}: {wheel}, {width}"
+        return {"wheel": wheel, "width": width, "clamp": clamp, "wedge_gap": None,
+                "curved_stress": None, "summary": summary}
+    width = ("real width (plate-strip bending stiffness)" if design.mesh.width == "plate"
+             else "plane stress")
+    if not fixed:
+        wheel = "pinned springs between rigid hub and rim bodies"
+    elif design.joints.clamp == "fused":
+        wheel = "one piece (fused clamp with root compliance)"
+    else:
+        wheel = f"springs clamped to rigid bodies ({design.joints.clamp} clamp)"
+    summary = f"{solver} model: {wheel}, {width}"
+    if design.mesh.curved_stress:
+        summary += ", curved-bar stress"
+    return {"wheel": wheel, "width": width, "clamp": clamp,
+            "wedge_gap": design.joints.wedge_gap if clamp == "fused" else None,
+            "curved_stress": design.mesh.curved_stress, "summary": summary}

@@ -17,6 +17,8 @@ def print_response(r: WheelResponse) -> None:
     print(f"{r.design}: {r.solver} solver, {r.elements_per_spring} elements per spring, "
           f"hub rotation {r.hub_rotation}, clamp {r.clamp}, joints rim={r.joints[0]} "
           f"hub={r.joints[1]}")
+    if r.model.get("summary"):
+        print(f"model: {r.model['summary']}")
     print(f"load: {r.load_type} {r.load_value:g} {unit} at {r.load_direction_deg:g} deg")
     print()
     print("  angle (deg)   K (N/mm)   travel (mm)   peak stress (MPa)")
