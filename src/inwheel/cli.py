@@ -18,7 +18,6 @@ reported as an internal error in one line; ``-vv`` shows its traceback.
 from __future__ import annotations
 
 import argparse
-import copy
 import importlib
 import logging
 import pkgutil
@@ -42,9 +41,13 @@ def field_as_flag(exc: InputError, flags: Mapping[str, str]) -> InputError:
         return exc
     text = str(exc)
     prefix = f"{exc.field}: "
-    new = copy.copy(exc)
+    # built by hand, not copy.copy: a library that registers exception pickling (copyreg)
+    # can make a copy share the original's state
+    new = type(exc).__new__(type(exc))
+    new.__dict__.update(exc.__dict__)
     new.field = flag
     new.args = (f"{flag}: {text.removeprefix(prefix)}",)
+    new.__traceback__ = exc.__traceback__
     return new
 
 

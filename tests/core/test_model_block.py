@@ -45,3 +45,22 @@ def test_analyze_prints_and_writes_the_model(tmp_path, capsys):
     rec = json.loads(out.read_text())
     assert set(rec["model"]) == KEYS
     assert f"model: {rec['model']['summary']}" in printed
+
+
+def test_as_built_flag_reads_the_one_piece_wheel_at_its_width(tmp_path):
+    """``--as-built``: fused clamp, plate width, curved-bar stress; an explicit ``--width``
+    given with it wins. On the thesis's fixed wheel the as-built K lies near CalculiX's
+    one-piece 3D wheel (30.228 N/mm, docs/calculix.md) and well above the embedded clamp."""
+    f = str(EXAMPLES / "handtruck_fixed.toml")
+    a, b, c = (tmp_path / n for n in ("a.json", "b.json", "c.json"))
+    assert main(["analyze", f, "--no-curve", "--angles", "1", "--json", str(a)]) == 0
+    assert main(["analyze", f, "--no-curve", "--angles", "1", "--as-built",
+                 "--json", str(b)]) == 0
+    assert main(["analyze", f, "--no-curve", "--angles", "1", "--as-built", "--width",
+                 "plane", "--json", str(c)]) == 0
+    ra, rb, rc = (json.loads(p.read_text()) for p in (a, b, c))
+    assert rb["model"]["clamp"] == "fused" and rb["model"]["curved_stress"] is True
+    assert rb["model"]["width"].startswith("real width")
+    assert rc["model"]["width"] == "plane stress" and rc["model"]["clamp"] == "fused"
+    ka, kb, kc = (r["stiffness_N_per_mm"][0] for r in (ra, rb, rc))
+    assert abs(kb / 30.228 - 1) < 0.03 and kb > 1.25 * ka and kc < kb

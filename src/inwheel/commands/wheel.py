@@ -37,6 +37,13 @@ def register(sub: Any) -> None:
     p.add_argument("--clamp", choices=["keypoint", "embedded", "fused"],
                    help="fixed-joint clamping: at the keypoint, where the centerline leaves "
                         "the hub/rim material, or fused (the one-piece wheel's reading)")
+    p.add_argument("--width", choices=["plane", "plate"],
+                   help="the section's bending stiffness: plane stress (the thesis's reading) "
+                        "or plate (the real width of a wide curved spring)")
+    p.add_argument("--as-built", action="store_true",
+                   help="the wheel as it is cut: the fused clamp for fixed joints, the real "
+                        "width (plate) and the curved-bar stress (docs/analysis.md); "
+                        "--clamp/--width given with it win")
     p.add_argument("--elements", type=int, help="elements per spring (overrides mesh.elements)")
     from inwheel.solvers import REGISTRY
 
@@ -71,7 +78,8 @@ PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 #: the flags of analyze that override a design field
 OVERRIDE_FLAGS = {"load.angles": "--angles", "load.hub_rotation": "--hub",
                   "load.value": "--load", "joints.clamp": "--clamp",
-                  "mesh.elements": "--elements"}
+                  "mesh.elements": "--elements", "mesh.width": "--width",
+                  "mesh.curved_stress": "--as-built"}
 
 
 def _check_out(path: str | None, flag: str, suffixes: tuple[str, ...] = (),
@@ -137,9 +145,15 @@ def _override(design: Design, args: argparse.Namespace) -> Design:
     given = {f"load.{k}" for k in load}
     try:
         out = design.with_load(**load) if load else design
+        if getattr(args, "as_built", False):
+            given |= {"joints.clamp", "mesh.width", "mesh.curved_stress"}
+            out = out.with_joints(clamp="fused").with_mesh(width="plate", curved_stress=True)
         if args.clamp is not None:
             given.add("joints.clamp")
             out = out.with_joints(clamp=args.clamp)
+        if getattr(args, "width", None) is not None:
+            given.add("mesh.width")
+            out = out.with_mesh(width=args.width)
         if args.elements is not None:
             given.add("mesh.elements")
             out = out.with_mesh(elements=args.elements)
