@@ -1,5 +1,8 @@
 """The thesis's fixed-joint hand-truck wheel (docs/thesis.md §8.1) under every modelling choice the
-thesis leaves open, beside its reported 27 N/mm and 28 MPa (ANSYS beam model, 200 N).
+thesis leaves open, beside its reported 27 N/mm and 28 MPa (ANSYS beam model, 200 N). The
+thesis's clamps are read at plane stress with the straight-beam fibre stress, as its ANSYS
+beams; the last rows are inwheel's default reading, the one-piece wheel as built (fused clamp,
+real width, curved-bar stress; docs/analysis.md).
 
 Run:  python examples/01_thesis_fixed_comparison.py
 """
@@ -14,13 +17,16 @@ HERE = Path(__file__).resolve().parent
 
 
 def rows() -> list[tuple[str, str, float, float, float]]:
-    base = load_design(HERE / "handtruck_fixed.toml")
-    cases = {
+    built = load_design(HERE / "handtruck_fixed.toml")
+    base = built.with_changes(**{"mesh.width": "plane", "mesh.curved_stress": False})
+    cases: dict[str, dict[str, object]] = {
         "keypoint": {"joints.clamp": "keypoint"},
         "embedded, hub body 23.5 mm (the prototype)": {"joints.clamp": "embedded"},
         "embedded, macro bands 1.05 R_H / 0.99 R_R": {
             "joints.clamp": "embedded", "wheel.hub_body_radius": 1.05 * 22.0,
             "wheel.rim_body_radius": 0.99 * 90.0},
+        "fused, as built (the default)": {"joints.clamp": "fused", "mesh.width": "plate",
+                                          "mesh.curved_stress": True},
     }
     out = []
     for label, changes in cases.items():

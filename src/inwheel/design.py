@@ -129,7 +129,7 @@ class JointSpec:
     hub: JointType = "fixed"
     rim: JointType = "fixed"
     pin_radius: float = 5.0
-    clamp: ClampMode = "embedded"
+    clamp: ClampMode = "fused"
     wedge_gap: float = -0.05
 
 
@@ -169,8 +169,8 @@ class MeshSpec:
 
     elements: int = 50
     shear: bool = True
-    width: WidthMode = "plane"
-    curved_stress: bool = False
+    width: WidthMode = "plate"
+    curved_stress: bool = True
 
 
 @dataclass(frozen=True)

@@ -107,7 +107,7 @@ def test_fused_clamp_on_a_straight_radial_spring(fixed_design: Design, wedge: fl
 
 def test_fused_clamp_on_tangential_ends_sits_before_the_centerline_exit(
         fixed_design: Design) -> None:
-    emb = build_spoke(fixed_design)
+    emb = build_spoke(fixed_design.with_changes(**{"joints.clamp": "embedded"}))
     fus = build_spoke(fixed_design.with_changes(**{"joints.clamp": "fused"}))
     # the near fibre of a tangential end reaches the body long before the centerline does
     assert fus.s_rim > emb.s_rim + 5.0 and fus.s_hub < emb.s_hub - 1.0

@@ -131,12 +131,14 @@ def test_spring_overflow_is_one_line(tmp_path: Path,
 
 # ------------------------------------------------------------------------------------------
 # 2. the hub travelling through the rim
-@pytest.mark.parametrize("E, travel", [(10.0, 77.5), (0.01, 4.15e3)])
+# E = 10 MPa: the thesis's reading travels 77.7 mm at 200 N; the as-built wheel (the default)
+# is a third stiffer and reaches the rim only at about 214 N, so that case reads the thesis's way
+@pytest.mark.parametrize("E, travel, flags", [(10.0, 77.5, ["--thesis"]), (0.01, 4.15e3, [])])
 def test_travel_beyond_the_gap_is_an_error(tmp_path: Path, capsys: pytest.CaptureFixture[str],
-                                           E: float, travel: float) -> None:
+                                           E: float, travel: float, flags: list[str]) -> None:
     js = tmp_path / "r.json"
     rc, _, err = run(["analyze", variant(tmp_path, **material(E)), "--elements", "40",
-                      "--angles", "1", "--json", js], capsys)
+                      "--angles", "1", *flags, "--json", js], capsys)
     line = one_line(err)
     assert rc == 2 and "load.value: the hub travels" in line
     assert "free gap 66.5 mm" in line and "it reaches the rim at about" in line

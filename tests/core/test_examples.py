@@ -28,3 +28,6 @@ def test_thesis_fixed_comparison() -> None:
                                                                      "locked")]
     # ... and the thesis macro's band reading within 5 % of the thesis's 27 N/mm
     assert abs(k[("embedded-macro", "locked")] / 27.0 - 1.0) < 0.05
+    # the default reading (as built) within 3 % of CalculiX's one-piece 3D wheel (30.228 N/mm,
+    # docs/calculix.md), the band issue 13 §1 asks of it
+    assert abs(k[("fused", "locked")] / 30.228 - 1.0) < 0.03

@@ -71,7 +71,8 @@ def test_height_law_stations(fixed_design: Design) -> None:
 
 
 def test_embedded_clamp_matches_the_body_radius(fixed_design: Design) -> None:
-    d = fixed_design.with_changes(**{"wheel.hub_body_radius": 1.05 * 22,
+    d = fixed_design.with_changes(**{"joints.clamp": "embedded",
+                                     "wheel.hub_body_radius": 1.05 * 22,
                                      "wheel.rim_body_radius": 0.99 * 90})
     sp = build_wheel(d).spoke
     p_r = sp.spline.point_at(sp.s_rim)

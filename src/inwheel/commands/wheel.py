@@ -40,10 +40,14 @@ def register(sub: Any) -> None:
     p.add_argument("--width", choices=["plane", "plate"],
                    help="the section's bending stiffness: plane stress (the thesis's reading) "
                         "or plate (the real width of a wide curved spring)")
-    p.add_argument("--as-built", action="store_true",
-                   help="the wheel as it is cut: the fused clamp for fixed joints, the real "
-                        "width (plate) and the curved-bar stress (docs/analysis.md); "
-                        "--clamp/--width given with it win")
+    reading = p.add_mutually_exclusive_group()
+    reading.add_argument("--as-built", action="store_true",
+                         help="the wheel as it is cut (the default reading): the fused clamp "
+                              "for fixed joints, the real width (plate) and the curved-bar "
+                              "stress (docs/analysis.md); --clamp/--width given with it win")
+    reading.add_argument("--thesis", action="store_true",
+                         help="the thesis's reading: the embedded clamp, plane stress and the "
+                              "straight-beam fibre stress; --clamp/--width given with it win")
     p.add_argument("--elements", type=int, help="elements per spring (overrides mesh.elements)")
     from inwheel.solvers import REGISTRY
 
@@ -143,11 +147,17 @@ def _override(design: Design, args: argparse.Namespace) -> Design:
     load = {k: v for k, v in (("angles", args.angles), ("hub_rotation", args.hub),
                               ("value", args.load)) if v is not None}
     given = {f"load.{k}" for k in load}
+    flags = dict(OVERRIDE_FLAGS)
     try:
         out = design.with_load(**load) if load else design
         if getattr(args, "as_built", False):
             given |= {"joints.clamp", "mesh.width", "mesh.curved_stress"}
             out = out.with_joints(clamp="fused").with_mesh(width="plate", curved_stress=True)
+        if getattr(args, "thesis", False):
+            given |= {"joints.clamp", "mesh.width", "mesh.curved_stress"}
+            flags["mesh.curved_stress"] = "--thesis"
+            out = out.with_joints(clamp="embedded").with_mesh(width="plane",
+                                                              curved_stress=False)
         if args.clamp is not None:
             given.add("joints.clamp")
             out = out.with_joints(clamp=args.clamp)
@@ -161,7 +171,7 @@ def _override(design: Design, args: argparse.Namespace) -> Design:
 
         max_load(out)  # checked with or without --no-curve, as check does
     except InputError as exc:
-        raise field_as_flag(exc, {f: OVERRIDE_FLAGS[f] for f in given}) from None
+        raise field_as_flag(exc, {f: flags[f] for f in given}) from None
     return out
 
 

@@ -172,40 +172,29 @@ def _model_stencil(pert: Perturbation, p: Prepared
 
 
 def section_only(base: Design, other: Design) -> bool:
-    """True when ``other`` differs from ``base`` only in heights, width or material (the
-    centerline and the clamp points stay)."""
-    return (replace(other.wheel, width=base.wheel.width) == base.wheel
+    """True when ``other`` differs from ``base`` only in heights, width or material and the
+    centerline and the clamp points stay: not with a ``fused`` clamp at a fixed end, whose
+    position (and root compliance) follows the section heights."""
+    fused = base.joints.clamp == "fused" and "fixed" in (base.joints.hub, base.joints.rim)
+    return (not fused
+            and replace(other.wheel, width=base.wheel.width) == base.wheel
             and replace(other.spoke, heights=base.spoke.heights) == base.spoke
             and other.joints == base.joints and other.mesh == base.mesh)
 
 
 def model_of(design: Design, base: Prepared) -> tuple[BeamModel, Spoke]:
-    """The beam model (and spring) of ``design``, a small change of ``base.design``: the
-    section-only route keeps the base spring's centerline."""
+    """The beam model (and spring) of ``design``, a small change of ``base.design``, read as
+    :func:`inwheel.solvers.beam.prepare` reads it (width law, curved-bar stress): the
+    section-only route keeps the base spring's centerline and clamp points."""
     b_spoke: Spoke = base.geometry.spoke
     if section_only(base.design, design):
         law = HeightLaw(design.spoke.heights.resolved(), b_spoke.height.fr_dp)
         spoke = replace(b_spoke, height=law, width=design.wheel.width)
-        return _section_model(base.model, spoke, design), spoke
-    spoke = build_spoke(design)
-    return (build_beam_model(spoke, design.material, design.mesh.elements, design.mesh.shear),
-            spoke)
-
-
-def _section_model(m: BeamModel, spoke: Spoke, design: Design) -> BeamModel:
-    """``m`` with the sections of ``spoke`` and ``design.material`` (same nodes): what
-    :func:`inwheel.beam.model.build_beam_model` gives without re-meshing the centerline."""
-    from inwheel.beam.model import SHEAR_COEFFICIENT, local_coefficients
-
-    s_mid = 0.5 * (m.s[:-1] + m.s[1:])
-    H = spoke.height_at(s_mid)
-    B = spoke.width
-    E, G = design.material.E, design.material.G
-    EA, EI = E * B * H, E * B * H**3 / 12.0
-    GAs = G * SHEAR_COEFFICIENT * B * H if design.mesh.shear else np.full_like(H, np.inf)
-    ka, kb11, kb12 = local_coefficients(m.L0, EA, EI, GAs)
-    return replace(m, EA=EA, EI=EI, GAs=GAs, H=H, B=B, H_nodes=spoke.height_at(m.s), ka=ka,
-                   kb11=kb11, kb12=kb12)
+    else:
+        spoke = build_spoke(design)
+    m = design.mesh
+    return (build_beam_model(spoke, design.material, m.elements, m.shear, m.width,
+                             m.curved_stress), spoke)
 
 
 # ------------------------------------------------------------------------------------------
