@@ -23,7 +23,8 @@ def radial_design(n: int = 5, hub_radius: float = 22.0, rim_radius: float = 90.0
         "joints": {"hub": "fixed", "rim": "fixed", "clamp": "keypoint"},
         "material": material or {"E": E, "nu": NU},
         "load": {"type": "force", "value": 1.0, "direction": -90.0, "angles": 3},
-        "mesh": {"elements": elements, "shear": True},
+        # the closed forms are plane-stress straight beams clamped at the keypoints
+        "mesh": {"elements": elements, "shear": True, "width": "plane", "curved_stress": False},
     })
 
 

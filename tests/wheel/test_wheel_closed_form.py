@@ -105,7 +105,8 @@ def radial_design(c: Radial, hub_rotation: str, load: float, elements: int = 4,
         "material": {"E": E, "nu": NU},
         "load": {"type": "force", "value": load, "direction": -90.0, "angles": angles,
                  "hub_rotation": hub_rotation},
-        "mesh": {"elements": elements, "shear": True},
+        # the closed forms are plane-stress straight beams clamped at the keypoints
+        "mesh": {"elements": elements, "shear": True, "width": "plane", "curved_stress": False},
     }
     return design_from_dict(raw)
 

@@ -28,7 +28,10 @@ def observed_order(ns: list[int], values: list[float], ref: float) -> float:
 @pytest.mark.parametrize("name", ["fixed_design", "revolute_design"])
 def test_mesh_convergence_of_stiffness_is_second_order(name: str,
                                                        request: pytest.FixtureRequest) -> None:
-    d = one_angle(request.getfixturevalue(name))
+    """The plane-stress beam with rigid clamps (the thesis's reading): second order."""
+    d = one_angle(request.getfixturevalue(name), **{"joints.clamp": "embedded",
+                                                    "mesh.width": "plane",
+                                                    "mesh.curved_stress": False})
     ns = [20, 40, 80, 160]
     ks = [analyze(d.with_changes(**{"mesh.elements": n}), curve=False,
                   torsion=False).stiffness_N_per_mm[0] for n in ns]
@@ -38,6 +41,27 @@ def test_mesh_convergence_of_stiffness_is_second_order(name: str,
     assert 1.7 < order < 2.6, f"observed order {order:.2f}, K = {ks} → {ref}"
     # at the thesis's N_EL the discretization error is far below the model questions
     assert abs(ks[-1] - ref) / ref < 5e-4
+
+
+def test_mesh_convergence_of_the_as_built_stiffness(fixed_design: Design) -> None:
+    """The default reading (fused clamp, plate width) lumps the clamp's root compliance into
+    the end elements (EI L/(L + ΔL)) and reads the plate factor at each element's midpoint
+    distance from the clamp: both errors are first order in the element length, beside the
+    beam's second-order one, so the observed order falls between (measured 1.4 from 20 to
+    160 elements). At the example's 240 elements K is within 4e-4 of 1280 elements, far
+    below the 3 % the reading holds against CalculiX's one-piece wheel."""
+    d = one_angle(fixed_design)
+    assert d.joints.clamp == "fused" and d.mesh.width == "plate"
+    ns = [20, 40, 80, 160]
+    ks = [analyze(d.with_changes(**{"mesh.elements": n}), curve=False,
+                  torsion=False).stiffness_N_per_mm[0] for n in ns]
+    ref = analyze(d.with_changes(**{"mesh.elements": 1280}), curve=False,
+                  torsion=False).stiffness_N_per_mm[0]
+    order = observed_order(ns, ks, ref)
+    assert 1.0 < order < 2.0, f"observed order {order:.2f}, K = {ks} → {ref}"
+    k240 = analyze(d.with_changes(**{"mesh.elements": 240}), curve=False,
+                   torsion=False).stiffness_N_per_mm[0]
+    assert abs(k240 - ref) / ref < 4e-4
 
 
 def test_mesh_convergence_of_peak_stress(fixed_design: Design) -> None:

@@ -9,7 +9,7 @@ evaluation, and the spring-count study. Guide: ``docs/optimize.md``.
     >>> res = start_run(d, None, algorithm="cmaes", seed=1, evaluations=60)  # None: no store
     >>> e = res.chosen                     # the lowest-cost evaluation meeting the targets
     >>> e.reached, f"{e.mean_stiffness_N_per_mm:.1f} N/mm", f"{e.max_stress_MPa:.1f} MPa"
-    (True, '30.4 N/mm', '29.7 MPa')
+    (True, '29.5 N/mm', '27.7 MPa')
     >>> best = res.chosen_design()         # a Design, ready for analyze() or save_design()
 
 Give a path instead of ``None`` to commit every evaluation to a SQLite run store that

@@ -8,12 +8,12 @@ fail or "not computed" and a margin per requirement (``docs/requirements.md``).
     ...     "k": {"kind": "stiffness", "min": 121.5, "max": 148.5},
     ...     "static": {"kind": "stopper", "load": 5338.0},
     ...     "cor": {"kind": "restitution"}})
-    >>> d = load_design("examples/handtruck_revolute.toml").with_mesh(elements=40)
+    >>> d = load_design("examples/handtruck_revolute.toml").with_mesh(elements=40)  # real width
     >>> for r in evaluate(d, reqs):
     ...     print(f"{r.name:13s} {r.status:12s} {r.value or 0:7.2f} {r.unit or '-'}")
-    k             fail          150.13 N/mm
-    static        fail           85.47 MPa
-    static/engage fail           85.47 MPa
+    k             fail          160.60 N/mm
+    static        fail           92.50 MPa
+    static/engage fail           92.50 MPa
     cor           not computed    0.00 -
 
 The whole thesis list is ``examples/requirements_handtruck.toml``

@@ -9,9 +9,14 @@ report and the GUI reach solvers only through this module::
 
     >>> from inwheel import analyze, load_design
     >>> d = load_design("examples/handtruck_fixed.toml")   # the thesis's optimum, 240 elements
-    >>> r = analyze(d, solver="beam", curve=False, torsion=False)
+    >>> r = analyze(d, solver="beam", curve=False, torsion=False)   # as built (the defaults)
     >>> r.solver, r.hub_rotation, f"{r.stiffness_N_per_mm[0]:.2f} N/mm", f"{r.max_stress_MPa:.1f}"
-    ('beam', 'locked', '22.72 N/mm', '33.8')
+    ('beam', 'locked', '30.42 N/mm', '31.1')
+    >>> thesis = d.with_changes(**{"joints.clamp": "embedded", "mesh.width": "plane",
+    ...                            "mesh.curved_stress": False})   # the thesis's reading
+    >>> r = analyze(thesis, curve=False, torsion=False)
+    >>> f"{r.stiffness_N_per_mm[0]:.2f} N/mm", f"{r.max_stress_MPa:.1f}"
+    ('22.72 N/mm', '33.8')
 
 Adding a solver is one module with a class that implements :class:`Solver` and one line in
 :data:`REGISTRY` (see ``docs/architecture.md``).
