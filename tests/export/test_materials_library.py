@@ -85,8 +85,14 @@ def _in_spec_order(ranked: list[str], table: dict[str, float]) -> bool:
 
 
 def test_ranking_reproduces_the_spec_order(fixed_design):
+    """The SF argument (K ∝ E·H³ at fixed clamps) is the thesis's plane-stress beam with rigid
+    clamps, so the design reads that way here. As built (the defaults) the fused clamp moves
+    with H and the plate factor depends on H and ν: the rescaled springs lose up to 11 % of K
+    (spring steel, H × 0.25) and steel and Ultramid A3WG7 (SF 1 % apart) swap."""
+    thesis = fixed_design.with_changes(**{"joints.clamp": "embedded", "mesh.width": "plane",
+                                          "mesh.curved_stress": False})
     mats = [get_material(k) for k, _, _ in THESIS_SF_TABLE]
-    r = rank_materials(fixed_design, mats)
+    r = rank_materials(thesis, mats)
     sf_y = {k: v for k, v, _ in THESIS_SF_TABLE}
     sf_ssy = {k: v for k, _, v in THESIS_SF_TABLE}
     by_yield = [e.material.name for e in r.ranked("yield")]

@@ -74,7 +74,11 @@ class PerturbedBeam:
 
 @pytest.fixture(scope="module")
 def design() -> Design:
-    return small_design(budget=60)
+    # the thesis's reading: on the as-built default the corrected search of round 1 (K_D
+    # over the reference's ~1.16 ratio) meets no design in its 60 evaluations, so the loop
+    # stops after one round and the multi-round mechanics go untested
+    return small_design(budget=60).with_changes(
+        **{"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False})
 
 
 @pytest.fixture(scope="module")
