@@ -19,6 +19,11 @@ from inwheel.solvers import analyze, get_solver
 from inwheel.thesis_import import design_from_params
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+#: the thesis's reading (rigid clamps, plane stress, straight-beam stress): the plane CalculiX
+#: models are springs between rigid bodies at plane stress, and the beam solver reads the
+#: same only so (its default, the one-piece wheel at its real width, is checked against the
+#: one-piece 3D models in test_ccx_fused.py)
+THESIS = {"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False}
 needs_ccx = pytest.mark.skipif(shutil.which("ccx") is None, reason="ccx not installed")
 # plane stress vs beam theory on these springs (see test_ccx_wheel.py): 2 % in K, and the
 # free hub's rotation ψ = −M(0)/k_ψ, both from the spring stiffnesses: 2 × 2 %
@@ -36,7 +41,7 @@ def _optimized() -> Design:
     """The optimizer's 8.1 optimum (docs/optimize.md): H_RIM = H_HUB 2.967 mm, whose outer
     fibre at the hub keypoint (22 + 1.48 mm) sticks out of the 23.5 mm hub body."""
     return load_design(EXAMPLES / "optimize_handtruck_fixed.toml").with_changes(
-        **{"spoke.heights.rim": 2.967, "spoke.heights.mid": 1.342, "spoke.offset": 43.15,
+        **{**THESIS, "spoke.heights.rim": 2.967, "spoke.heights.mid": 1.342, "spoke.offset": 43.15,
            "spoke.length_fraction": 0.368})
 
 
@@ -51,11 +56,11 @@ def test_undefined_combinations_stop_in_prepare(monkeypatch):
         raise AssertionError("prepare() must not mesh")
 
     monkeypatch.setattr(mesh, "import_gmsh", no_gmsh)
-    rev = load_design(EXAMPLES / "handtruck_revolute.toml")
+    rev = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(**THESIS)
     with pytest.raises(InputError, match="use solver 'calculix'") as info:
         get_solver("calculix-onepiece").prepare(rev)
     assert info.value.field in ("joints.hub", "joints.rim")
-    half = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(
+    half = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**THESIS).with_changes(
         **{"joints.rim": "revolute"})
     with pytest.raises(InputError) as info:
         get_solver("calculix-onepiece").prepare(half)
@@ -75,7 +80,7 @@ def test_keypoint_clamp_end_sections_are_disjoint():
     with the keypoint clamp and PHI = 0 both end sections lie on the same radial line, and
     the hub end's node set (every node on that line) took the rim end's nodes too — held
     and tied to the hub at once. Each end set is its own section now."""
-    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(
+    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**THESIS).with_changes(
         **{"joints.clamp": "keypoint", "wheel.n_spokes": 1})
     g = build_wheel(d)
     opts = MeshOptions()
@@ -130,7 +135,7 @@ def test_verify_command_shows_calculix_progress(tmp_path, capsys):
     from inwheel.cli import main
     from inwheel.design import save_design
 
-    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(
+    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**THESIS).with_changes(
         **{"wheel.n_spokes": 1, "load.value": 10.0, "load.angles": 1})
     f = tmp_path / "one.toml"
     save_design(d, f)
@@ -145,7 +150,7 @@ def test_verify_command_shows_calculix_progress(tmp_path, capsys):
 def test_keypoint_clamp_runs_and_reports_progress(tmp_path):
     """The keypoint clamp through ccx (one spring, 10 N) against the beam solver, and the
     progress events: meshing, the mesh size, every converged increment up to load factor 1."""
-    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(
+    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**THESIS).with_changes(
         **{"joints.clamp": "keypoint", "wheel.n_spokes": 1, "load.value": 10.0,
            "load.angles": 1})
     events: list[object] = []
@@ -199,8 +204,8 @@ def test_free_hub_on_fixed_joints_converges(tmp_path):
 # --------------------------------------------------------------------------- the matrix (slow)
 
 def _matrix_designs() -> dict[str, Design]:
-    fixed = load_design(EXAMPLES / "handtruck_fixed.toml")
-    rev = load_design(EXAMPLES / "handtruck_revolute.toml")
+    fixed = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**THESIS)
+    rev = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(**THESIS)
     imported_rev = design_from_params(
         {"R_H": 26.0, "R_R": 115.0, "B": 50.0, "N_SPK": 7, "L_R": 0.5, "M_V": 30.0,
          "SLP_R": 360.0, "SLP_H": 0.0, "H_RIM": 4.0, "H_R_M": 4.7, "H_MID": 5.4,

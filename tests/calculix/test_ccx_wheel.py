@@ -19,6 +19,11 @@ from inwheel.solvers.beam import prepare
 
 pytestmark = pytest.mark.ccx
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+#: the thesis's reading (rigid clamps, plane stress, straight-beam stress): the plane CalculiX
+#: models are springs between rigid bodies at plane stress, and the beam solver reads the
+#: same only so (its default, the one-piece wheel at its real width, is checked against the
+#: one-piece 3D models in test_ccx_fused.py)
+THESIS = {"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False}
 
 # Plane stress vs beam theory for these springs: the section height is small against the
 # length (L/H > 40) and the radius of curvature (H/R < 0.1), so the differences a continuum
@@ -71,7 +76,7 @@ def stress_at(res: CalculixResult, s_mm: float) -> float:
 
 
 def _one_spring(name: str, load: float, **changes: object):
-    d = load_design(EXAMPLES / f"{name}.toml")
+    d = load_design(EXAMPLES / f"{name}.toml").with_changes(**THESIS)
     return d.with_changes(**{"wheel.n_spokes": 1, "load.value": load, "load.angles": 1,
                              **changes})
 
@@ -190,7 +195,7 @@ def test_fixed_spring_b32r_peak_vs_beam(fixed_b32r: Run) -> None:
 
 def _three_revolute_springs(load: float = 100.0, **changes: object):
     """Three springs pinned at both ends (one alone is a mechanism about its chord)."""
-    d = load_design(EXAMPLES / "handtruck_revolute.toml")
+    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(**THESIS)
     return d.with_changes(**{"wheel.n_spokes": 3, "load.value": load, "load.angles": 1,
                              **changes})
 
@@ -261,7 +266,7 @@ def test_revolute_springs_b32r_vs_beam(tmp_path):
 @pytest.mark.parametrize("name", ["handtruck_fixed", "handtruck_revolute"])
 def test_full_wheel_plane_stress_vs_beam(name, tmp_path):
     """Seven springs, nominal load (measured: fixed −0.02 %, 54 s; revolute +0.57 %, 36 s)."""
-    d = load_design(EXAMPLES / f"{name}.toml").with_changes(**{"load.angles": 1})
+    d = load_design(EXAMPLES / f"{name}.toml").with_changes(**{**THESIS, "load.angles": 1})
     beam = analyze(d, curve=False, torsion=False)
     res = analyze_calculix(d, "calculix", CalculixOptions(workdir=tmp_path), curve=False)
     print(name, "K beam", beam.stiffness_N_per_mm[0], "calculix",
@@ -274,7 +279,7 @@ def test_full_wheel_plane_stress_vs_beam(name, tmp_path):
 @pytest.mark.slow
 def test_full_revolute_wheel_free_hub_vs_beam(tmp_path):
     """Seven springs pinned at both ends, 1113 N, free hub: the zero-moment search."""
-    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(
+    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(**THESIS).with_changes(
         **{"load.angles": 1, "load.hub_rotation": "free"})
     beam = analyze(d, curve=False, torsion=False)
     res = analyze_calculix(d, "calculix", CalculixOptions(workdir=tmp_path), curve=False)
@@ -293,7 +298,7 @@ def test_full_revolute_wheel_free_hub_vs_beam(tmp_path):
 def test_full_revolute_wheel_b32r_vs_beam(tmp_path):
     """Seven springs pinned at both ends, 1113 N, 40 elements in both (measured +0.38 %,
     about 2 minutes: the B32R knots make each Newton iteration expensive)."""
-    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(
+    d = load_design(EXAMPLES / "handtruck_revolute.toml").with_changes(**THESIS).with_changes(
         **{"load.angles": 1, "mesh.elements": 40})
     beam = analyze(d, curve=False, torsion=False)
     res = analyze_calculix(d, "calculix-beam", CalculixOptions(workdir=tmp_path), curve=False)
@@ -349,7 +354,7 @@ def test_full_fixed_wheel_one_piece_vs_beam(tmp_path):
     """Seven springs cut from one disc (coarse rings): the tangential springs merge into hub
     and rim over a long length, so the one-piece wheel is much stiffer than the `embedded`
     clamp of the beam solver (measured 27.69 vs 22.72 N/mm, +21.9 %; about 3 minutes)."""
-    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**{"load.angles": 1})
+    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**{**THESIS, "load.angles": 1})
     beam = analyze(d, curve=False, torsion=False)
     res = analyze_calculix(d, "calculix-onepiece", CalculixOptions(
         mesh=MeshOptions(**RINGS), workdir=tmp_path), curve=False)
@@ -363,7 +368,7 @@ def test_full_fixed_wheel_one_piece_vs_beam(tmp_path):
 @pytest.mark.slow
 def test_full_fixed_wheel_b32r_vs_beam(tmp_path):
     """Seven springs, nominal load, 60 elements in both (measured −0.07 %, about 60 s)."""
-    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(
+    d = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(**THESIS).with_changes(
         **{"load.angles": 1, "mesh.elements": 60})
     beam = analyze(d, curve=False, torsion=False)
     res = analyze_calculix(d, "calculix-beam", CalculixOptions(workdir=tmp_path), curve=False)
