@@ -7,7 +7,10 @@ Poisson's ratio as NU, PRXY or MAT_V, as the program's PARAMS.DAT writes them); 
 0 = fixed, 1 = revolute; ``OB_V`` 1 = force, 0 = displacement. Unknown names are errors;
 missing names take the values of :data:`DEFAULTS` (the thesis's fixed-joint hand-truck design,
 thesis §8.1). The thesis's ANSYS macro ties the band r ≥ 0.99·R_R to the rim and r ≤ 1.05·R_H to
-the hub, so imported designs use those body radii with the ``embedded`` clamp (docs/thesis.md §3).
+the hub, so imported designs use those body radii with the ``embedded`` clamp (docs/thesis.md §3),
+read as the thesis's ANSYS beams were: plane stress, the straight-beam fibre stress (inwheel's
+default is the one-piece wheel at its real width; set ``joints.clamp = "fused"``,
+``mesh.width = "plate"``, ``mesh.curved_stress = true`` for the wheel as built).
 """
 
 from __future__ import annotations
@@ -64,8 +67,8 @@ def read_params(paths: list[str | Path]) -> dict[str, float]:
 
 
 def design_from_params(params: dict[str, float], name: str = "imported") -> Design:
-    """Build the design, with the thesis macro's band reading of the joints. A bad value is an
-    :class:`InputError` naming the field and the thesis name it came from."""
+    """Build the design, with the thesis macro's band reading of the joints at plane stress.
+    A bad value is an :class:`InputError` naming the field and the thesis name it came from."""
     vals: dict[str, Any] = dict(DEFAULTS)
     vals.update(params)
     raw: dict[str, Any] = {"name": name,
@@ -79,6 +82,7 @@ def design_from_params(params: dict[str, float], name: str = "imported") -> Desi
     raw["wheel"]["hub_body_radius"] = 1.05 * float(vals["R_H"])
     raw["wheel"]["rim_body_radius"] = 0.99 * float(vals["R_R"])
     raw["joints"]["clamp"] = "embedded"
+    raw.setdefault("mesh", {}).update({"width": "plane", "curved_stress": False})
     try:
         return design_from_dict(raw)
     except InputError as exc:

@@ -71,7 +71,7 @@ def register(sub: Any) -> None:
                     "MAT2ANS.DAT, ...; later files override earlier ones) and write a design "
                     "file. Missing names take the fixed-joint hand-truck values; joints use "
                     "the thesis macro's bands (hub body 1.05·R_H, rim body 0.99·R_R, "
-                    "embedded clamp).")
+                    "embedded clamp) at plane stress, as the thesis's ANSYS beams.")
     p.add_argument("params", nargs="+", help="parameter files")
     p.add_argument("--out", required=True, help="design file to write (TOML)")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
