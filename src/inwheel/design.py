@@ -124,7 +124,8 @@ class JointSpec:
     sits where the gap between the section's near fibre and the body surface is
     ``wedge_gap`` section heights (the wedge of material between spring and ring is stiff),
     and the spring's root in the body adds the compliance of a beam built into an elastic
-    half-plane (docs/analysis.md, *The fused clamp*)."""
+    half-plane (docs/analysis.md, *The fused clamp*). ``fused`` is the default (the wheel as
+    built); ``embedded`` is the thesis's reading."""
 
     hub: JointType = "fixed"
     rim: JointType = "fixed"
@@ -165,7 +166,8 @@ class MeshSpec:
     element from the local curvature, plus the clamps' restraint; docs/analysis.md,
     *The real width*). ``curved_stress``: the fibre stress with the curved bar's (Winkler)
     inner-fibre factor from the node's initial curvature (≈ 1 + H/(3R); matters where
-    H/R > 0.1; docs/analysis.md, *The fused clamp*)."""
+    H/R > 0.1; docs/analysis.md, *The fused clamp*). The defaults (``plate``, curved-bar
+    stress) read the wheel as built; ``plane`` and ``curved_stress = false`` are the thesis's."""
 
     elements: int = 50
     shear: bool = True
