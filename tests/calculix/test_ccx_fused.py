@@ -28,7 +28,10 @@ def test_fused_clamp_vs_onepiece(fixed_design: Design, changes: dict[str, float]
     ccx = analyze_calculix(d, "calculix-onepiece", CalculixOptions(
         mesh=MeshOptions(ring_size=8.0, aspect=6.0, joint_zone=1.0), initial=1.0,
         maximum=1.0), curve=False).response
-    beam = analyze(d.with_changes(**{"joints.clamp": "fused"}), curve=False, torsion=False)
+    # the plane one-piece wheel: the beam's fused clamp at plane stress (the default's plate
+    # width law is checked against the 3D models, docs/analysis.md)
+    beam = analyze(d.with_changes(**{"joints.clamp": "fused", "mesh.width": "plane"}),
+                   curve=False, torsion=False)
     k_ccx, k_beam = float(ccx.stiffness_N_per_mm[0]), float(beam.stiffness_N_per_mm[0])
     print(f"K one-piece {k_ccx:.3f}, fused {k_beam:.3f} ({k_beam / k_ccx - 1:+.2%}); peak "
           f"{ccx.max_stress_MPa:.4f} vs {beam.max_stress_MPa:.4f} MPa")
