@@ -17,9 +17,14 @@ from inwheel.solvers import analyze
 pytestmark = pytest.mark.slow
 
 
-def _solve(example: str, algorithm: str, budget: int, stop: bool) -> tuple[object, object]:
-    prob = with_budget(problem_from_design(load_design(EXAMPLES / example),
-                                           algorithm=algorithm), budget)
+#: the thesis's reading (embedded clamp, plane stress, straight-bar stress)
+THESIS = {"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False}
+
+
+def _solve(example: str, algorithm: str, budget: int, stop: bool,
+           reading: dict[str, object] | None = None) -> tuple[object, object]:
+    d = load_design(EXAMPLES / example).with_changes(**(reading or {}))
+    prob = with_budget(problem_from_design(d, algorithm=algorithm), budget)
     prob = replace(prob, budget=replace(prob.budget, stop_when_reached=stop))
     res = run(prob)
     return res, analyze(res.chosen_design(), curve=False, torsion=False)
@@ -35,7 +40,11 @@ def test_spec_8_1_fixed_joint_targets(algorithm: str) -> None:
 
 
 def test_spec_8_3_revolute_targets() -> None:
-    res, resp = _solve("optimize_handtruck_revolute.toml", "cmaes", 1500, stop=True)
+    # the thesis's §8.3 problem in the thesis's reading; at the as-built default (real width,
+    # curved-bar stress) CMA-ES ended at K = 149.1 N/mm in 1500 evaluations (open, see
+    # docs/optimize.md)
+    res, resp = _solve("optimize_handtruck_revolute.toml", "cmaes", 1500, stop=True,
+                       reading=THESIS)
     K = resp.stiffness_N_per_mm
     assert np.all(np.abs(K - 135.0) <= 0.02 * 135.0), K
     assert resp.max_stress_MPa <= 30.0

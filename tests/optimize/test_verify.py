@@ -299,6 +299,9 @@ def _three_springs(tmp_path: Path) -> Path:
     raw["load"].update({"value": 60.0, "max_load": 120.0, "target_stiffness": 12.0,
                         "design_stress": 25.0, "angles": 1})
     raw["mesh"]["elements"] = 40
+    # `calculix` is plane-stress springs clamped to rigid bodies: the thesis's beam reading
+    raw["mesh"].update({"width": "plane", "curved_stress": False})
+    raw.setdefault("joints", {})["clamp"] = "embedded"
     return write_design(tmp_path / "three.toml", raw)
 
 
