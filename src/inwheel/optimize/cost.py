@@ -30,13 +30,17 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from inwheel.errors import ConvergenceError, InputError
 from inwheel.optimize.problem import CostSpec, Problem, springs_volume
+
+if TYPE_CHECKING:
+    from inwheel.response import WheelResponse
+    from inwheel.solvers import Prepared
 
 log = logging.getLogger(__name__)
 
@@ -159,11 +163,32 @@ def evaluate(problem: Problem, u: FloatArray, index: int = -1) -> Evaluation:
         return bad("failed", f"solve did not converge: {exc}")
     except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         return bad("failed", f"{type(exc).__name__}: {exc}")
+    sc, why = score(resp, prepared, spec)
+    if sc is None:
+        return bad("failed", why)
+    return Evaluation(index, u, x, sc.cost, "ok", "", sc.K, sc.S, sc.fluctuation, sc.volume,
+                      time.perf_counter() - t0, meets_targets(sc.K, sc.S, spec))
+
+
+class Scored(NamedTuple):
+    """A solved wheel's figures and cost (:func:`score`)."""
+
+    K: FloatArray
+    S: float
+    fluctuation: float
+    volume: float
+    cost: float
+
+
+def score(resp: WheelResponse, prepared: Prepared,
+          spec: CostSpec) -> tuple[Scored | None, str]:
+    """The cost of a solved wheel, or (None, why) when the result is not physical (K or S
+    not finite, K <= 0) or its cost is not finite: never a NaN or inf cost in the store."""
     K = np.asarray(resp.stiffness_N_per_mm, dtype=float)
     S = float(resp.max_stress_MPa)
     if not (np.all(np.isfinite(K)) and math.isfinite(S)) or np.any(K <= 0):
-        return bad("failed", f"non-physical result (K = {K.tolist()}, S = {S})")
-    volume = springs_volume(prepared.geometry.spoke, design.wheel.n_spokes)
+        return None, f"non-physical result (K = {K.tolist()}, S = {S})"
+    volume = springs_volume(prepared.geometry.spoke, prepared.design.wheel.n_spokes)
     fl = float(resp.fluctuation)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         try:
@@ -172,8 +197,7 @@ def evaluate(problem: Problem, u: FloatArray, index: int = -1) -> Evaluation:
             c, why = math.nan, f" ({type(exc).__name__}: {exc})"
         else:
             why = ""
-    if not math.isfinite(c):  # never a NaN or inf cost in the store: a failed evaluation
-        return bad("failed", f"the cost is not finite ({c}{why}; K = {K.tolist()} N/mm, "
-                             f"S = {S:g} MPa, volume = {volume:g} mm3, fluctuation = {fl:g})")
-    return Evaluation(index, u, x, c, "ok", "", K, S, fl, volume,
-                      time.perf_counter() - t0, meets_targets(K, S, spec))
+    if not math.isfinite(c):
+        return None, (f"the cost is not finite ({c}{why}; K = {K.tolist()} N/mm, "
+                      f"S = {S:g} MPa, volume = {volume:g} mm3, fluctuation = {fl:g})")
+    return Scored(K, S, fl, volume, c), ""

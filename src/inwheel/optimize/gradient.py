@@ -54,8 +54,9 @@ from inwheel.optimize.cost import (
     meets_targets,
     objective_cost,
     penalty_cost,
+    score,
 )
-from inwheel.optimize.problem import Problem, springs_volume
+from inwheel.optimize.problem import Problem
 from inwheel.sensitivity import KS_PARAMETER
 
 log = logging.getLogger(__name__)
@@ -180,22 +181,10 @@ def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> 
         return bad("failed", f"solve did not converge: {exc}")
     except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         return bad("failed", f"{type(exc).__name__}: {exc}")
-    K = np.asarray(resp.stiffness_N_per_mm, dtype=float)
-    S = float(resp.max_stress_MPa)
-    if not (np.all(np.isfinite(K)) and math.isfinite(S)) or np.any(K <= 0):
-        return bad("failed", f"non-physical result (K = {K.tolist()}, S = {S})")
-    volume = springs_volume(prepared.geometry.spoke, design.wheel.n_spokes)
-    fl = float(resp.fluctuation)
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        try:   # as in cost.evaluate: a non-finite cost is a failed evaluation
-            c = float(objective_cost(K, S, fl, volume, spec))
-        except (ArithmeticError, ValueError) as exc:
-            c, why = math.nan, f" ({type(exc).__name__}: {exc})"
-        else:
-            why = ""
-    if not math.isfinite(c):
-        return bad("failed", f"the cost is not finite ({c}{why}; K = {K.tolist()} N/mm, "
-                             f"S = {S:g} MPa, volume = {volume:g} mm3, fluctuation = {fl:g})")
+    sc, why = score(resp, prepared, spec)  # as cost.evaluate: K, S, the cost, or a failure
+    if sc is None:
+        return bad("failed", why)
+    K, S, fl, volume, c = sc
     # derivatives along every variable (ties follow through Problem.changes)
     perts = []
     span = problem.upper - problem.lower
