@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -95,6 +96,20 @@ def beam_k(d: Design, width: str) -> float:
     return float(r.stiffness_N_per_mm[0])
 
 
+def _fill(cache: dict[str, Any], key: str, compute: Callable[[], Any]) -> None:
+    """Compute ``cache[key]`` unless it is there (a failure is recorded, the others go on)
+    and write the cache at once (a long study survives an interruption)."""
+    if key in cache:
+        return
+    try:
+        cache[key] = compute()
+    except Exception as exc:  # noqa: BLE001 - recorded, the others go on
+        cache[key] = {"error": str(exc)}
+    CACHE.parent.mkdir(exist_ok=True)
+    CACHE.write_text(json.dumps(cache, indent=1, sort_keys=True))
+    print(key, cache[key], flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -112,16 +127,7 @@ def main() -> int:
         names = [n for n in a.wheels.split(",") if n in fam]
         if a.ccx:
             for n in names:
-                k = f"wheel {n}"
-                if k in cache:
-                    continue
-                try:
-                    cache[k] = run_wheel(fam[n])
-                except Exception as exc:  # noqa: BLE001 - recorded, the others go on
-                    cache[k] = {"error": str(exc)}
-                CACHE.parent.mkdir(exist_ok=True)
-                CACHE.write_text(json.dumps(cache, indent=1, sort_keys=True))
-                print(n, cache[k], flush=True)
+                _fill(cache, f"wheel {n}", lambda n=n: run_wheel(fam[n]))
             return 0
         print("| wheel (2 N, hub locked, embedded) | calculix K (N/mm) | calculix-3d K | "
               "3D / plane | beam plate / plane | beam plate K | vs calculix-3d |")
@@ -143,15 +149,7 @@ def main() -> int:
         return 0
     if a.ccx:
         for n in CASES:
-            if n in cache:
-                continue
-            try:
-                cache[n] = run(case_design(n))
-            except Exception as exc:  # noqa: BLE001 - recorded, the others go on
-                cache[n] = {"error": str(exc)}
-            CACHE.parent.mkdir(exist_ok=True)
-            CACHE.write_text(json.dumps(cache, indent=1, sort_keys=True))
-            print(n, cache[n], flush=True)
+            _fill(cache, n, lambda n=n: run(case_design(n)))
         return 0
     print("| spring | probes | plane K (N/mm) | 3D K | 3D / plane | beam plate / plane | "
           "beam plate vs 3D |")
