@@ -5,8 +5,10 @@ A design file has the tables ``[wheel]``, ``[spoke]`` (with ``[spoke.heights]``)
 field has a readable name and the thesis's capital name is accepted as an alias (``R_H`` for
 ``wheel.hub_radius``, ``M_V`` for ``spoke.offset``, ...), anywhere in the file. ``[optimize]``
 is kept as given for the optimizer (a typed :class:`~inwheel.optimize_spec.OptimizeSpec`);
-``[requirements]`` (a test list, :mod:`inwheel.requirements.spec`) is checked here and read
-by ``inwheel requirements`` (not kept in the :class:`Design`). See
+``[requirements]`` (a test list, :mod:`inwheel.requirements.spec`) is kept as
+``Design.requirements`` (a typed :class:`~inwheel.requirements.spec.Requirements`, written
+back by :func:`design_to_dict`), for ``inwheel requirements``, the report and the optimizer's
+``requirements = "design"``. See
 ``docs/design-files.md`` for every field; the fields, their units, ranges and aliases are
 declared once below (:mod:`inwheel.schema` tables) and read by :func:`design_from_dict`.
 
@@ -30,6 +32,7 @@ from inwheel.errors import InputError
 from inwheel.fileio import atomic_write_text, read_text_file
 from inwheel.materials import Material, get_material
 from inwheel.optimize_spec import OptimizeSpec, optimize_to_dict, read_optimize
+from inwheel.requirements.spec import Requirements, requirements_from_dict, requirements_to_dict
 from inwheel.schema import Field
 
 JointType = Literal["fixed", "revolute"]
@@ -221,6 +224,7 @@ class Design:
     description: str = ""
     optimize: OptimizeSpec | None = None
     tread: TreadSpec | None = None
+    requirements: Requirements | None = None
 
     def __post_init__(self) -> None:
         validate(self)
@@ -378,15 +382,14 @@ def _split(canon: str) -> tuple[str, str]:
     return prefix, key
 
 
-def design_from_dict(raw: Mapping[str, Any]) -> Design:
-    """Build a :class:`Design` from a (TOML-shaped) mapping; aliases accepted anywhere."""
+def design_from_dict(raw: Mapping[str, Any], base: str | Path | None = None) -> Design:
+    """Build a :class:`Design` from a (TOML-shaped) mapping; aliases accepted anywhere.
+    ``base``: the folder a requirements file named in ``[optimize] requirements`` is read
+    from (the design file's folder; None: the working folder)."""
     raw = dict(raw)
     opt_raw = raw.pop("optimize", None)
     req_raw = raw.pop("requirements", None)
-    if req_raw is not None:  # read by `inwheel requirements`; checked here like every table
-        from inwheel.requirements.spec import requirements_from_dict
-
-        requirements_from_dict(req_raw)
+    reqs = None if req_raw is None else requirements_from_dict(req_raw, source="[requirements]")
     groups: dict[str, dict[str, Any]] = {p: {} for p in _TABLES}
     seen: dict[str, str] = {}
     for key, value in schema.flatten(raw).items():
@@ -410,8 +413,8 @@ def design_from_dict(raw: Mapping[str, Any]) -> Design:
     tread = _tread(groups["tread"]) if groups["tread"] or isinstance(raw.get("tread"), Mapping) \
         else None
     return Design(spoke=spoke, material=_material(groups["material"]), **specs,
-                  **read(""), optimize=None if opt_raw is None else read_optimize(opt_raw),
-                  tread=tread)
+                  **read(""), optimize=None if opt_raw is None else read_optimize(opt_raw, base),
+                  tread=tread, requirements=reqs)
 
 
 def _material(values: Mapping[str, Any], base: Material | None = None) -> Material:
@@ -533,7 +536,7 @@ def load_design(path: str | Path) -> Design:
         raw = schema.loads_toml(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{p}: not valid TOML ({exc})") from None
-    d = design_from_dict(raw)
+    d = design_from_dict(raw, p.parent)
     if "name" not in raw:
         d = replace(d, name=p.stem)
     return d
@@ -579,6 +582,8 @@ def design_to_dict(d: Design) -> dict[str, Any]:
         out["tread"] = _table_dict(d.tread, "tread")
     if d.optimize is not None:
         out["optimize"] = optimize_to_dict(d.optimize)
+    if d.requirements is not None:
+        out["requirements"] = requirements_to_dict(d.requirements)
     return out
 
 
@@ -618,6 +623,10 @@ def apply_changes(d: Design, changes: Mapping[str, Any]) -> Design:
             groups.setdefault("", {})[canon] = value if value is None or \
                 isinstance(value, OptimizeSpec) else read_optimize(value)
             continue
+        if canon == "requirements":
+            groups.setdefault("", {})[canon] = value if value is None or \
+                isinstance(value, Requirements) else requirements_from_dict(value)
+            continue
         if canon == "material" and isinstance(value, Material):
             groups.setdefault("", {})[canon] = value
             continue
@@ -638,7 +647,7 @@ def apply_changes(d: Design, changes: Mapping[str, Any]) -> Design:
             new[prefix] = replace(getattr(d, prefix), **kw)
         elif prefix == "":
             for k, v in ch.items():
-                new[k] = v if k in ("optimize", "material", "tread") else \
+                new[k] = v if k in ("optimize", "material", "tread", "requirements") else \
                     _TABLES[""].by_key[k].convert(v, k)
     if "spoke.heights" in groups:
         spoke = new.get("spoke", d.spoke)

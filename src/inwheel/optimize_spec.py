@@ -8,10 +8,17 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Literal
 
 from inwheel import schema
 from inwheel.errors import InputError
+from inwheel.requirements.spec import (
+    Requirements,
+    load_requirements,
+    requirements_from_dict,
+    requirements_to_dict,
+)
 from inwheel.schema import Field
 
 AlgorithmName = Literal["anneal", "cmaes", "de", "gradient"]
@@ -29,7 +36,10 @@ class OptimizeSpec:
     None take the design's values when the problem is built (``target_stiffness``,
     ``design_stress`` from ``[load]``, ``angles``/``elements`` from the design, ``C`` =
     n_angles·K_d², ``penalty`` by objective). ``options``: (key, value) algorithm options,
-    lists as tuples."""
+    lists as tuples. ``requirements``: the test list held as constraints
+    (``docs/optimize.md``, *Requirements as constraints*): ``"design"`` for the design's own
+    ``[requirements]`` table, or the list itself (read from the file the key named, or given
+    inline as ``[optimize.requirements]``); None: none."""
 
     variables: tuple[tuple[str, float, float], ...]
     ties: tuple[tuple[str, str], ...] = ()
@@ -50,6 +60,7 @@ class OptimizeSpec:
     penalty_weight: float = 100.0
     strict_bounds: bool = True
     options: tuple[tuple[str, OptionValue], ...] = ()
+    requirements: Requirements | Literal["design"] | None = None
 
     def __post_init__(self) -> None:
         OPTIMIZE.check(self, "optimize")
@@ -80,10 +91,10 @@ OPTIMIZE = schema.Table(OptimizeSpec, {
     "stiffness_tolerance": Field(gt=0, le=1),
     "penalty": Field(gt=0, le=1e30),
     "penalty_weight": Field(gt=0, le=1e30),
-}, skip=("variables", "ties", "options"))
+}, skip=("variables", "ties", "options", "requirements"))
 VARIABLE_BOUND = Field(ge=-1e6, le=1e6)  # a bound of a design field (mm, degrees, fractions)
 STYLE = schema.Style(noun="key", hint="See docs/optimize.md.")
-KEYS = (*OPTIMIZE.keys, "stress_weight", "variables", "ties", "options")
+KEYS = (*OPTIMIZE.keys, "stress_weight", "variables", "ties", "options", "requirements")
 
 
 def _option(v: Any, name: str) -> OptionValue:
@@ -95,11 +106,39 @@ def _option(v: Any, name: str) -> OptionValue:
                      f"got {v!r}", name)
 
 
-def read_optimize(raw: Any) -> OptimizeSpec:
-    """The typed ``[optimize]`` table (unknown keys, types, ranges: :class:`InputError`)."""
+def read_requirements_key(v: Any, base: str | Path | None) -> Requirements | str | None:
+    """``optimize.requirements``: ``"design"``, a requirements file (relative to ``base``,
+    the design file's folder), or the list inline (a table)."""
+    key = "optimize.requirements"
+    if v is None:
+        return None
+    if isinstance(v, Mapping):
+        return requirements_from_dict(v, prefix=key, source="[optimize.requirements]")
+    if not isinstance(v, str) or not v.strip():
+        raise InputError(f"give \"design\" (the design's [requirements] table) or a "
+                         f"requirements file, got {v!r}", key)
+    if v == "design":
+        return "design"
+    p = Path(v)
+    if not p.is_absolute() and base is not None:
+        p = Path(base) / p
+    if not p.is_file():
+        raise InputError(f"no requirements file {v!r} (read relative to the design file's "
+                         "folder); give a file or \"design\" for the design's own "
+                         "[requirements] table", key)
+    try:
+        return load_requirements(p)
+    except InputError as exc:
+        raise InputError(f"{v}: {exc}", key) from None
+
+
+def read_optimize(raw: Any, base: str | Path | None = None) -> OptimizeSpec:
+    """The typed ``[optimize]`` table (unknown keys, types, ranges: :class:`InputError`);
+    ``base``: the folder a requirements file it names is read from."""
     r = schema.Reader(raw, "optimize", STYLE)
     r.expect(KEYS)
     data = dict(r.data)
+    reqs = read_requirements_key(data.pop("requirements", None), base)
     if "C" in data and "stress_weight" in data:
         raise InputError("give C or stress_weight, not both", "optimize.C")
     if "stress_weight" in data:
@@ -140,7 +179,8 @@ def read_optimize(raw: Any) -> OptimizeSpec:
         ties.append((str(name), src))
     opts = schema.Reader(data.get("options", {}), "optimize.options", STYLE).items()
     options = tuple((str(k), _option(v, f"optimize.options.{k}")) for k, v in opts)
-    return OptimizeSpec(variables=tuple(variables), ties=tuple(ties), options=options, **kw)
+    return OptimizeSpec(variables=tuple(variables), ties=tuple(ties), options=options,
+                        requirements=reqs, **kw)  # type: ignore[arg-type]
 
 
 def _plain(v: Any) -> Any:
@@ -163,4 +203,8 @@ def optimize_to_dict(o: OptimizeSpec) -> dict[str, Any]:
         out["ties"] = dict(o.ties)
     if o.options:
         out["options"] = {k: _plain(v) for k, v in o.options}
+    if o.requirements == "design":
+        out["requirements"] = "design"
+    elif isinstance(o.requirements, Requirements):  # inline: the written file stands alone
+        out["requirements"] = requirements_to_dict(o.requirements)
     return out

@@ -503,12 +503,6 @@ def render_html(data: ReportData) -> str:
         history=_history_html(data.run), version=_e(__version__))
 
 
-def _has_requirements(path: Path) -> bool:
-    from inwheel.schema import loads_toml
-
-    return "requirements" in loads_toml(path.read_text("utf-8"))
-
-
 def _evaluate(design: Design, reqs: Requirements) -> list[Row]:
     from inwheel.requirements import evaluate
 
@@ -545,8 +539,8 @@ def write_report(source: str | Path, out: str | Path, *, pdf: bool = False, rank
                            test_list_source=reqs.source)
     else:
         design = load_design(src)
-        if reqs is None and _has_requirements(src):
-            reqs = load_requirements(src)
+        if reqs is None:
+            reqs = design.requirements  # the design file's own [requirements] table
         data = report_data(design, rank=rank, travel_required=travel_required,
                            requirements=reqs)
     text = render_html(data)

@@ -170,14 +170,16 @@ def _print_result(res: Any) -> None:
           f"{res.counts.get('invalid', 0)} invalid, {res.counts.get('failed', 0)} failed) "
           f"in {_dur(res.wall_s)}; stopped: {res.reason}")
     spec = prob.cost
+    held = "" if prob.constraints is None else \
+        f", {len(prob.constraints.items)} requirement(s) held"
     if res.first_reached is not None:
         print(f"targets (|K - {spec.target_stiffness_N_per_mm:g}| <= "
-              f"{100 * spec.stiffness_tolerance:g} %, S <= {spec.design_stress_MPa:g} MPa) "
-              f"first met at evaluation {res.first_reached}")
+              f"{100 * spec.stiffness_tolerance:g} %, S <= {spec.design_stress_MPa:g} MPa"
+              f"{held}) first met at evaluation {res.first_reached}")
     else:
         print(f"targets (|K - {spec.target_stiffness_N_per_mm:g}| <= "
-              f"{100 * spec.stiffness_tolerance:g} %, S <= {spec.design_stress_MPa:g} MPa) "
-              f"NOT met by any evaluation; best trade-off:")
+              f"{100 * spec.stiffness_tolerance:g} %, S <= {spec.design_stress_MPa:g} MPa"
+              f"{held}) NOT met by any evaluation; best trade-off:")
     label = "best design meeting the targets" if c.reached else "lowest-cost design"
     print(f"{label} (evaluation {c.index}, cost {c.cost:.6g}, search mesh "
           f"{prob.design.mesh.elements} elements: K {c.mean_stiffness_N_per_mm:.3f} N/mm, "
@@ -186,7 +188,36 @@ def _print_result(res: Any) -> None:
         print(f"  {v.name:8s} = {x:10.5g}   [{v.lower:g}, {v.upper:g}]")
     for t in prob.ties:
         print(f"  {t.name:8s} = {t.source} (tie)")
+    _print_margins(prob, c)
     print()
+
+
+def _print_margins(prob: Any, c: Any) -> None:
+    """The requirement rows held as constraints at the chosen evaluation, and which binds."""
+    from inwheel.optimize.cost import worst_margin
+    from inwheel.requirements.spec import NEEDS, RESULT_KINDS
+
+    if prob.requirements is None:
+        return
+    if prob.constraints is not None:
+        print(f"requirements held as constraints (search mesh), violation "
+              f"{c.requirements_violation:.4g}:")
+        for m in c.requirements:
+            mg = "—" if m.margin is None else f"{100 * m.margin:+.2f} %"
+            print(f"  {m.name:28s} {m.status:12s} margin {mg}")
+        w = worst_margin(c.requirements)
+        if w is not None:
+            what = "fails" if w.shortfall > 0 else "binds (smallest margin)"
+            mg = "no margin" if w.margin is None else f"margin {100 * w.margin:+.2f} %"
+            print(f"  {w.name} {what}: {mg}")
+        elif c.status != "ok":
+            print(f"  not evaluated: the design is {c.status} ({c.reason})")
+    later = [r.name for r in prob.requirements.items if r.kind in RESULT_KINDS]
+    never = [r.name for r in prob.requirements.items if r.kind in NEEDS]
+    if later:
+        print(f"  checked on the result only (3D): {', '.join(later)}")
+    if never:
+        print(f"  not computed (no data): {', '.join(never)}")
 
 
 def _print_verification(ver: Any) -> None:
@@ -236,6 +267,7 @@ def _finish(res: Any, args: argparse.Namespace, design_path: str | None,
                   f"S {last.reference_max_stress_MPa:.3f} MPa:")
     resp = analyze(best)
     print_response(resp)
+    rows = _result_requirements(res.problem, best)
     if args.design_out:
         save_design(best, args.design_out)
         if ver is None:
@@ -251,6 +283,8 @@ def _finish(res: Any, args: argparse.Namespace, design_path: str | None,
         rec = resp.to_json()
         rec.update(_run_json(res))
         rec.update(_verify_json(ver))
+        if rows is not None:
+            rec["requirements"] = [r.to_json() for r in rows]
         write_json(args.json, rec, "--json")
         print(f"wrote {args.json}")
     plot = args.plot
@@ -264,6 +298,23 @@ def _finish(res: Any, args: argparse.Namespace, design_path: str | None,
     return 0
 
 
+def _result_requirements(prob: Any, best: Any) -> list[Any] | None:
+    """The whole test list checked on the result at the design's mesh (the 3D kinds
+    included: the side load runs CalculiX here, once), printed; None without a list."""
+    if prob.requirements is None:
+        return None
+    from inwheel.commands.requirements import format_table, summary
+    from inwheel.requirements import evaluate
+
+    rows = evaluate(best, prob.requirements)
+    print(f"requirements on the result ({best.mesh.elements} elements/spring; "
+          f"{prob.requirements.source or 'the list'}):")
+    print(format_table(rows))
+    print(summary(rows))
+    print()
+    return rows
+
+
 def _run_json(res: Any) -> dict[str, Any]:
     prob = res.problem
     c = res.chosen
@@ -271,7 +322,7 @@ def _run_json(res: Any) -> dict[str, Any]:
     def fin(v: float) -> float | None:
         return float(v) if math.isfinite(v) else None
 
-    return {
+    out: dict[str, Any] = {
         "evaluations": res.evaluations,
         "wall_s": res.wall_s,
         "run": None if res.path is None else str(res.path),
@@ -286,6 +337,17 @@ def _run_json(res: Any) -> dict[str, Any]:
             "search_max_stress_MPa": fin(c.max_stress_MPa),
         },
     }
+    if prob.requirements is not None:
+        from inwheel.optimize.cost import worst_margin
+
+        w = worst_margin(c.requirements)
+        out["optimization"].update({
+            "requirements_held": [{"name": m.name, "margin": m.margin, "status": m.status}
+                                  for m in c.requirements],
+            "requirements_violation": c.requirements_violation,
+            "requirements_binding": None if w is None else w.name,
+        })
+    return out
 
 
 def cmd_optimize(args: argparse.Namespace) -> int:

@@ -50,13 +50,21 @@ def summary(rows: list[Row]) -> str:
 
 def cmd_requirements(args: argparse.Namespace) -> int:
     from inwheel.design import load_design
+    from inwheel.errors import InputError
     from inwheel.fileio import check_target, write_json
     from inwheel.requirements import evaluate, load_requirements
 
     if args.json is not None:
         check_target(args.json, "--json")
     d = load_design(args.design)
-    reqs = load_requirements(args.reqs if args.reqs else args.design)
+    if args.reqs:
+        reqs = load_requirements(args.reqs)
+    elif d.requirements is not None:
+        reqs = d.requirements
+    else:
+        raise InputError(f"{args.design} has no [requirements] table: give a requirements "
+                         "file (REQS.toml) or add the table (docs/requirements.md)",
+                         "requirements")
     rows = evaluate(d, reqs)
     print(f"{d.name}: requirements of {reqs.source}")
     print(format_table(rows))

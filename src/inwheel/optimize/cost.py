@@ -17,6 +17,18 @@ with f = S/S_d (stress), spring volume / the start design's (mass), or the fluct
 percent (fluctuation). ρ (``penalty_weight``, default 100) is large enough that a 1 %
 violation outweighs any gain in f the box offers in practice.
 
+Requirements as constraints (``optimize.requirements``, ``docs/optimize.md``): every valid
+evaluation also computes the rows of the test list's beam-model kinds
+(:func:`inwheel.requirements.checks.loop_rows`) and their violation
+v_R = Σ_rows max(0, −margin), a row that fails without a margin or is not computed counting 1
+(a 100 % shortfall). It enters as one more exact penalty::
+
+    constrained forms:  cost = f + ρ · (v_K + v_S + v_R)
+    thesis form:        cost = thesis cost + ρ · n_angles · K_d² · v_R
+
+(n_angles · K_d² is the thesis cost's own scale: the default C). An evaluation meets the
+targets only when v_R = 0 as well.
+
 Invalid or failed evaluations (geometry rejected, Newton not converged, non-finite result,
 a cost that is not finite, e.g. overflowing its squares) are recorded with their reason and
 cost ``penalty · (1 + d²)``, d the unit-box distance from the start design: worse than any
@@ -93,6 +105,57 @@ def objective_cost(K: FloatArray, S: float, fluctuation: float, volume: float,
     return f + spec.penalty_weight * (vk + vs)
 
 
+class Margin(NamedTuple):
+    """One requirement row of an evaluation: its ``name`` (``NAME`` or ``NAME/part``),
+    relative ``margin`` (None when it has none) and ``status`` (pass, fail, not computed)."""
+
+    name: str
+    margin: float | None
+    status: str
+
+    @property
+    def shortfall(self) -> float:
+        """max(0, −margin); 1 for a fail without a margin or a row not computed."""
+        if self.status == "pass":
+            return 0.0
+        if self.margin is None or not math.isfinite(self.margin):
+            return 1.0
+        return max(0.0, -self.margin)
+
+
+def requirements_violation(margins: tuple[Margin, ...]) -> float:
+    """v_R = Σ shortfalls (0 when every row passes)."""
+    return float(sum(m.shortfall for m in margins))
+
+
+def requirement_penalty(violation: float, spec: CostSpec, n_angles: int) -> float:
+    """The cost added for a requirements violation v_R (see the module docstring)."""
+    if violation <= 0.0:
+        return 0.0
+    scale = n_angles * spec.target_stiffness_N_per_mm ** 2 if spec.objective == "thesis" \
+        else 1.0
+    return spec.penalty_weight * scale * violation
+
+
+def worst_margin(margins: tuple[Margin, ...]) -> Margin | None:
+    """The row that binds: the largest shortfall, else the smallest margin."""
+    if not margins:
+        return None
+    return min(margins, key=lambda m: (-m.shortfall, math.inf if m.margin is None
+                                       else m.margin))
+
+
+def requirement_margins(problem: Problem, design: Any, prepared: Prepared | None
+                        ) -> tuple[Margin, ...]:
+    """The margins of the problem's constraints at ``design`` (empty without any)."""
+    reqs = problem.constraints
+    if reqs is None:
+        return ()
+    from inwheel.requirements.checks import loop_rows
+
+    return tuple(Margin(r.name, r.margin, r.status) for r in loop_rows(design, reqs, prepared))
+
+
 def penalty_cost(u: FloatArray, start: FloatArray, spec: CostSpec) -> float:
     """penalty · (1 + d²), d = |u − u_start| in the unit box."""
     d2 = float(np.sum((np.asarray(u) - np.asarray(start)) ** 2))
@@ -105,7 +168,8 @@ class Evaluation:
     ``stiffness_N_per_mm`` K per load angle (empty unless ok), ``max_stress_MPa``,
     ``fluctuation`` ((max−min)/mean K), ``volume_mm3`` (all springs); ``cost``; ``status``
     ok / invalid (geometry or field rejected) / failed (solve); ``reason`` for the latter two;
-    ``wall_s`` evaluation time; ``reached``: meets the stiffness and stress targets."""
+    ``wall_s`` evaluation time; ``reached``: meets the stiffness and stress targets (and
+    every requirement row of ``requirements``, the margins of ``optimize.requirements``)."""
 
     index: int
     u: FloatArray
@@ -120,6 +184,12 @@ class Evaluation:
     wall_s: float = 0.0
     reached: bool = False
     derivatives: Any = None  # gradient algorithms: optimize.gradient.Derivatives
+    requirements: tuple[Margin, ...] = ()  # optimize.requirements: one per row (ok only)
+
+    @property
+    def requirements_violation(self) -> float:
+        """v_R of the evaluation's requirement rows (0 without requirements)."""
+        return requirements_violation(self.requirements)
 
     @property
     def mean_stiffness_N_per_mm(self) -> float:
@@ -166,8 +236,18 @@ def evaluate(problem: Problem, u: FloatArray, index: int = -1) -> Evaluation:
     sc, why = score(resp, prepared, spec)
     if sc is None:
         return bad("failed", why)
-    return Evaluation(index, u, x, sc.cost, "ok", "", sc.K, sc.S, sc.fluctuation, sc.volume,
-                      time.perf_counter() - t0, meets_targets(sc.K, sc.S, spec))
+    margins: tuple[Margin, ...] = ()
+    cost = sc.cost
+    if problem.constraints is not None:
+        try:
+            margins = requirement_margins(problem, design, prepared)
+        except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+            return bad("failed", f"requirements: {type(exc).__name__}: {exc}")
+        cost += requirement_penalty(requirements_violation(margins), spec,
+                                    design.load.angles)
+    met = meets_targets(sc.K, sc.S, spec) and requirements_violation(margins) == 0.0
+    return Evaluation(index, u, x, cost, "ok", "", sc.K, sc.S, sc.fluctuation, sc.volume,
+                      time.perf_counter() - t0, met, requirements=margins)
 
 
 class Scored(NamedTuple):

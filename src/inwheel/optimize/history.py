@@ -8,6 +8,9 @@ Tables:
   point (float64 bytes, exact, for replay) and design values (JSON, readable), cost, status,
   reason, K per angle, max stress, fluctuation, volume, wall time, when.
 - ``sessions``: each start/resume of the run, its end and why it ended.
+- ``requirements`` (only in a run with ``optimize.requirements``; created on first use): per
+  evaluation its requirement rows (name, margin, status) as JSON, the violation v_R and the
+  binding row (``worst``, ``worst_margin``).
 - ``verification`` (only once ``inwheel optimize --verify`` has run; created with
   ``IF NOT EXISTS``, so a store written before it existed opens and gains it on first use):
   one row per reference (CalculiX) evaluation of :mod:`inwheel.optimize.verify`, committed as
@@ -73,6 +76,13 @@ CREATE TABLE sessions (id INTEGER PRIMARY KEY, started_at REAL NOT NULL, ended_a
 _GRADIENTS_DDL = """CREATE TABLE IF NOT EXISTS gradients (
     idx INTEGER PRIMARY KEY, derivatives TEXT NOT NULL, gradient_norm REAL NOT NULL,
     step REAL NOT NULL)"""
+
+# the requirement rows of each evaluation of a run with optimize.requirements (JSON list of
+# [name, margin or null, status]), the violation v_R and the binding row; created on first
+# use, so stores without requirements are unchanged
+_REQUIREMENTS_DDL = """CREATE TABLE IF NOT EXISTS requirements (
+    idx INTEGER PRIMARY KEY, margins TEXT NOT NULL, violation REAL NOT NULL,
+    worst TEXT NOT NULL, worst_margin REAL)"""
 
 # the verification rounds (inwheel.optimize.verify); created on first use, also in a store
 # written before the table existed (the schema number is unchanged: older readers ignore it)
@@ -491,6 +501,16 @@ class RunStore:
              ev.status, ev.reason, json.dumps([float(k) for k in ev.stiffness_N_per_mm]),
              _none(ev.max_stress_MPa), _none(ev.fluctuation), _none(ev.volume_mm3),
              float(ev.wall_s), int(ev.reached), time.time(), self.session or 0))
+        if ev.requirements:
+            from inwheel.optimize.cost import worst_margin
+
+            w = worst_margin(ev.requirements)
+            assert w is not None
+            self._con.execute(_REQUIREMENTS_DDL)
+            self._con.execute("INSERT INTO requirements VALUES (?, ?, ?, ?, ?)", (
+                ev.index, json.dumps([[m.name, _none(_nan(m.margin)), m.status]
+                                      for m in ev.requirements]),
+                ev.requirements_violation, w.name, _none(_nan(w.margin))))
         if ev.derivatives is not None:
             self._con.execute(_GRADIENTS_DDL)
             prev = self._con.execute("SELECT u FROM evaluations WHERE idx = ?",
@@ -538,11 +558,16 @@ class RunStore:
     def evaluations(self) -> Iterator[Evaluation]:
         """Every stored evaluation in index order (with its derivatives where stored)."""
         grads = self.gradients()
+        reqs = self.requirement_margins()
         for r in self._query("evaluations",
                              "SELECT idx, u, x, cost, status, reason, stiffness, max_stress, "
                              "fluctuation, volume, wall_s, reached FROM evaluations "
                              "ORDER BY idx"):
             ev = self._row(r)
+            if ev.index in reqs:
+                from dataclasses import replace
+
+                ev = replace(ev, requirements=reqs[ev.index])
             if ev.index in grads:
                 from dataclasses import replace
 
@@ -555,6 +580,26 @@ class RunStore:
                                         f"read ({exc})") from None
                 ev = replace(ev, derivatives=der)
             yield ev
+
+    def requirement_margins(self) -> dict[int, tuple[Any, ...]]:
+        """{index: the requirement rows (:class:`~inwheel.optimize.cost.Margin`)} of the
+        evaluations that have them (a run with ``optimize.requirements``); empty otherwise."""
+        from inwheel.optimize.cost import Margin
+
+        tables = {r[0] for r in self._con.execute(
+            "SELECT name FROM sqlite_master WHERE type='table'")}
+        if "requirements" not in tables:
+            return {}
+        out: dict[int, tuple[Any, ...]] = {}
+        for idx, mj in self._query("requirements", "SELECT idx, margins FROM requirements"):
+            try:
+                rows = json.loads(mj)
+                out[int(idx)] = tuple(Margin(str(n), None if m is None else float(m), str(st))
+                                      for n, m, st in rows)
+            except (TypeError, ValueError) as exc:
+                raise self._damaged(f"evaluation {_short(idx)}: its requirement margins "
+                                    f"cannot be read ({exc})") from None
+        return out
 
     def gradients(self) -> dict[int, tuple[str, float, float]]:
         """{index: (derivatives JSON, gradient norm, step)} of the evaluations that have

@@ -34,6 +34,7 @@ from inwheel import schema
 from inwheel.design import ALIASES, HEIGHT_STATIONS, Design
 from inwheel.errors import GeometryError, InputError
 from inwheel.optimize_spec import OPTIMIZE, AlgorithmName, Objective
+from inwheel.requirements.spec import LOOP_KINDS, NEEDS, RESULT_KINDS, Requirements
 
 log = logging.getLogger(__name__)
 
@@ -154,7 +155,10 @@ COST_SETTINGS_KEYS: dict[str, str] = {
 class Problem:
     """A complete optimization problem. ``design``: the base design as evaluated during the
     search (``elements``/``angles`` overrides applied); ``final_design``: the base design at
-    its own mesh, used to verify the best point. ``start``: the start point in the unit box."""
+    its own mesh, used to verify the best point. ``start``: the start point in the unit box.
+    ``requirements``: the test list of ``optimize.requirements`` (None: none); its kinds of
+    :data:`~inwheel.requirements.spec.LOOP_KINDS` are constraints of every evaluation
+    (:func:`inwheel.optimize.cost.requirement_rows`), the others are checked on the result."""
 
     design: Design
     final_design: Design
@@ -166,6 +170,15 @@ class Problem:
     budget: Budget
     seed: int
     start: tuple[float, ...] = field(default=())
+    requirements: Requirements | None = None
+
+    @property
+    def constraints(self) -> Requirements | None:
+        """The requirements held in the loop (the list's beam-model kinds), or None."""
+        if self.requirements is None:
+            return None
+        items = self.requirements.constraint_items()
+        return replace(self.requirements, items=items) if items else None
 
     @property
     def n(self) -> int:
@@ -343,6 +356,8 @@ def problem_from_design(design: Design, *, algorithm: str | None = None,
             raise InputError(f"{name} is given twice", key)
         ties.append(Tie(name, f, sv.name))
 
+    reqs = _requirements(design, algo)
+
     if obj == "mass":
         ref = spring_volume(design)
     else:
@@ -350,12 +365,77 @@ def problem_from_design(design: Design, *, algorithm: str | None = None,
     cost = CostSpec(obj, kd, sd_f, C, spec.stiffness_tolerance, penalty, spec.penalty_weight,
                     ref)
     prob = Problem(search, final, tuple(variables), tuple(ties), cost, algo, dict(spec.options),
-                   budget, seed_i)
+                   budget, seed_i, requirements=reqs)
     prob = replace(prob, start=tuple(float(u) for u in prob.to_unit(
         np.array([v.start for v in variables]))))
     if check_bounds:
         check_problem_bounds(prob, strict=spec.strict_bounds)
     return prob
+
+
+def _requirements(design: Design, algorithm: str) -> Requirements | None:
+    """The test list of ``optimize.requirements`` resolved against the design, with the data
+    each constraint needs checked once here (the material and the load are not variables):
+    a constraint that could never be computed is an error, never a silent pass."""
+    from inwheel.requirements.fatigue import missing_fatigue_data
+
+    assert design.optimize is not None
+    key = "optimize.requirements"
+    raw = design.optimize.requirements
+    if raw is None:
+        if design.requirements is not None:
+            log.info("the design's [requirements] table is not held by the optimizer; "
+                     "add requirements = \"design\" to [optimize] to hold it")
+        return None
+    if raw == "design":
+        if design.requirements is None:
+            raise InputError("\"design\" names the design's [requirements] table, and the "
+                             "design has none: add one or name a requirements file", key)
+        reqs = design.requirements
+    else:
+        assert isinstance(raw, Requirements)
+        reqs = raw
+    if algorithm == "gradient":
+        raise InputError("the gradient algorithm does not hold requirements as constraints "
+                         "(no derivatives of their margins); use algorithm = \"cmaes\" "
+                         "(or anneal, de), or remove optimize.requirements",
+                         "optimize.algorithm")
+    mat = design.material
+    nominal_force = design.load.type == "force"
+    has_stiffness = any(r.kind == "stiffness" for r in reqs.items)
+    for r in reqs.items:
+        where = f"{key} ({r.name})"
+        why = ""
+        if r.kind in ("cyclic", "rolling_fatigue") and missing_fatigue_data(mat):
+            why = f"needs {', '.join(missing_fatigue_data(mat))} of {mat.name}"
+        elif r.kind == "stopper" or (r.kind == "impact" and r.stopper_takes_rest):
+            if mat.yield_strength is None:
+                why = f"needs material.yield_strength of {mat.name}"
+        elif r.kind in ("stiffness", "travel", "rolling_fatigue") and r.load is None and \
+                not nominal_force:
+            why = "needs its load (N): the design's load is a displacement"
+        elif r.kind == "temperature":
+            if not has_stiffness:
+                why = "needs a stiffness requirement to hold over the temperatures"
+            elif not any(p.stiffness_factor is not None for p in mat.derating):
+                why = f"needs E(T) of {mat.name} (no derating data in the material library)"
+            else:
+                for t in r.temperatures or ():
+                    try:
+                        mat.at_temperature(t)
+                    except InputError:
+                        why = f"needs E(T) of {mat.name} at {t:g} °C (outside its data)"
+                        break
+        if why:
+            raise InputError(f"the {r.kind} requirement cannot be a constraint: it {why}; "
+                             "give the data or remove it from the list", where)
+    held = [r.name for r in reqs.items if r.kind in LOOP_KINDS]
+    later = [r.name for r in reqs.items if r.kind in RESULT_KINDS]
+    never = [r.name for r in reqs.items if r.kind in NEEDS]
+    log.info("requirements held as constraints: %s; checked on the result only: %s; not "
+             "computed: %s", ", ".join(held) or "none", ", ".join(later) or "none",
+             ", ".join(never) or "none")
+    return reqs
 
 
 def _reason(exc: Exception) -> str:

@@ -54,7 +54,13 @@ from inwheel.errors import (
     InwheelError,
     MissingDependencyError,
 )
-from inwheel.optimize.cost import Evaluation, evaluate, meets_targets, objective_cost
+from inwheel.optimize.cost import (
+    Evaluation,
+    evaluate,
+    meets_targets,
+    objective_cost,
+    requirement_penalty,
+)
 from inwheel.optimize.history import RunStore, VerificationRound
 from inwheel.optimize.problem import Budget, FloatArray, Problem
 from inwheel.optimize.runners import Progress, RunResult, run
@@ -102,9 +108,11 @@ def corrected(e: Evaluation, problem: Problem, stiffness_ratio: FloatArray,
     K = np.asarray(e.stiffness_N_per_mm, dtype=float) * np.asarray(stiffness_ratio)
     S = float(e.max_stress_MPa) * stress_ratio
     fl = float((K.max() - K.min()) / K.mean())
-    cost = objective_cost(K, S, fl, e.volume_mm3, problem.cost)
+    v_r = e.requirements_violation  # requirements: the beam model's margins, uncorrected
+    cost = objective_cost(K, S, fl, e.volume_mm3, problem.cost) + \
+        requirement_penalty(v_r, problem.cost, problem.design.load.angles)
     return replace(e, stiffness_N_per_mm=K, max_stress_MPa=S, fluctuation=fl, cost=cost,
-                   reached=meets_targets(K, S, problem.cost))
+                   reached=meets_targets(K, S, problem.cost) and v_r == 0.0)
 
 
 @dataclass

@@ -29,6 +29,7 @@ from inwheel.response import fluctuation_angles
 
 if TYPE_CHECKING:
     from inwheel.calculix.side import SideLoadOptions
+    from inwheel.solvers import Prepared
 
 #: the side load's linear (small-deflection) result is flagged beyond these
 SMALL_TILT_DEG = 5.0
@@ -90,11 +91,13 @@ class Evaluator:
     requirement, so solves at the same load and angle are made once."""
 
     def __init__(self, design: Design, reqs: Requirements,
-                 side_options: SideLoadOptions | None = None) -> None:
+                 side_options: SideLoadOptions | None = None, *,
+                 prepared: Prepared | None = None, loop: bool = False) -> None:
         self.design = design
         self.reqs = reqs
         self.side_options = side_options
-        self.probe = Probe(design)
+        self.loop = loop  # in an optimization loop: skip what only informs (yield travel)
+        self.probe = Probe(design, prepared)
         self.offsets = [float(a) for a in fluctuation_angles(design.wheel.n_spokes,
                                                              design.load.angles)]
         self.free_gap = float(design.wheel.rim_body - design.wheel.hub_body)
@@ -182,8 +185,9 @@ class Evaluator:
         assert y is not None
         at_gap = max((self.probe.at_travel(gap, off) for off in self.offsets),
                      key=lambda s: s.peak_MPa)
-        first_yield = self.yield_travel(at_gap.offset_deg, y, gap)
-        where = ("the springs do not reach yield before the hub reaches the rim body"
+        first_yield = None if self.loop else self.yield_travel(at_gap.offset_deg, y, gap)
+        where = ("the yield travel is not computed in an optimization loop" if self.loop else
+                 "the springs do not reach yield before the hub reaches the rim body"
                  if first_yield is None else
                  f"the springs reach yield at {first_yield:.4g} mm of travel")
         rows.append(upper(f"{req.name}/engage", req.kind, at_gap.peak_MPa, y, "MPa",
@@ -512,6 +516,18 @@ def _band(name: str, kind: str, values: np.ndarray, lo: float | None, hi: float 
                 best = r
     assert best is not None
     return best
+
+
+def loop_rows(design: Design, reqs: Requirements, prepared: Prepared | None = None
+              ) -> list[Row]:
+    """The rows of the beam-model kinds of ``reqs`` (:data:`~inwheel.requirements.spec.
+    LOOP_KINDS`; the others are left out) as an optimization evaluates them: ``prepared``
+    reused, the stopper's yield travel (informative only) not searched."""
+    items = reqs.constraint_items()
+    if not items:
+        return []
+    return Evaluator(design, dataclasses.replace(reqs, items=items), prepared=prepared,
+                     loop=True).rows()
 
 
 def evaluate(design: Design, reqs: Requirements,

@@ -163,9 +163,8 @@ def first_contact(probe: Probe, offset_deg: float, free_gap: float, steps: int =
     for key, (_, w) in edges.items():  # NaN: the whole spring lies in the joint zone
         masks[f"{key} (joint-zone edge)"] = np.isfinite(w)
     c0 = masks
-    ramp = probe.ramp(free_gap, offset_deg, steps)
     prev: State | None = None
-    for s in ramp:
+    for s in probe.iter_ramp(free_gap, offset_deg, steps):  # up to the first contact only
         gap, what = _touching(clearances(probe, s, free_gap, edges), c0)
         if gap <= 0.0:
             lo_t = 0.0 if prev is None else prev.travel_mm
@@ -181,6 +180,5 @@ def first_contact(probe: Probe, offset_deg: float, free_gap: float, steps: int =
                     lo_t, lo_s = mid, ms
             return Contact(offset_deg, hi_t, hi_s.force_N, hi_what, s.travel_mm, s.force_N)
         prev = s
-    last = ramp[-1] if ramp else None
-    return Contact(offset_deg, None, None, "", 0.0 if last is None else last.travel_mm,
-                   0.0 if last is None else last.force_N)
+    return Contact(offset_deg, None, None, "", 0.0 if prev is None else prev.travel_mm,
+                   0.0 if prev is None else prev.force_N)

@@ -17,7 +17,8 @@ solver's reported stress |N|/A + |m|/W.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Iterator
+from dataclasses import InitVar, dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -57,14 +58,19 @@ class State:
 
 @dataclass
 class Probe:
-    """The beam model of ``design``, solved on demand (solves at a force are cached)."""
+    """The beam model of ``design``, solved on demand (solves at a force or a travel are
+    cached by value and load angle). ``given``: the design already prepared for the beam
+    solver (the optimizer's evaluation), else it is prepared here."""
 
     design: Design
+    given: InitVar[Prepared | None] = None
     prepared: Prepared = field(init=False)
     _cache: dict[tuple[float, float], State] = field(init=False, default_factory=dict)
+    _tcache: dict[tuple[float, float], State] = field(init=False, default_factory=dict)
 
-    def __post_init__(self) -> None:
-        self.prepared = beam_solver.prepare(self.design)
+    def __post_init__(self, given: Prepared | None) -> None:
+        self.prepared = given if given is not None and given.design == self.design else \
+            beam_solver.prepare(self.design)
 
     @property
     def model(self) -> BeamModel:
@@ -123,22 +129,31 @@ class Probe:
     def at_travel(self, travel_mm: float, offset_deg: float = 0.0,
                   start: State | None = None) -> State:
         """The wheel with the hub moved ``travel_mm`` along the load direction (free across)."""
-        free = self.design.load.hub_rotation == "free"
-        load = HubLoad.displacement(self._direction(offset_deg), travel_mm, free)
-        return self._state(self._solve(load, "mm", abs(travel_mm), start=start), offset_deg)
+        key = (float(travel_mm), float(offset_deg))
+        if key not in self._tcache:
+            free = self.design.load.hub_rotation == "free"
+            load = HubLoad.displacement(self._direction(offset_deg), travel_mm, free)
+            self._tcache[key] = self._state(
+                self._solve(load, "mm", abs(travel_mm), start=start), offset_deg)
+        return self._tcache[key]
+
+    def iter_ramp(self, travel_mm: float, offset_deg: float = 0.0, steps: int = 20
+                  ) -> Iterator[State]:
+        """The states of :meth:`ramp`, one at a time (a caller that stops early saves the
+        remaining solves)."""
+        prev: State | None = None
+        for i in range(1, steps + 1):
+            try:
+                prev = self.at_travel(travel_mm * i / steps, offset_deg, start=prev)
+            except ConvergenceError:
+                return
+            yield prev
 
     def ramp(self, travel_mm: float, offset_deg: float = 0.0, steps: int = 20
              ) -> list[State]:
         """States at ``travel_mm`` × i/steps, i = 1 … steps (each started from the previous
         one). A solve that does not converge ends the ramp early (the states so far)."""
-        out: list[State] = []
-        for i in range(1, steps + 1):
-            try:
-                out.append(self.at_travel(travel_mm * i / steps, offset_deg,
-                                          start=out[-1] if out else None))
-            except ConvergenceError:
-                break
-        return out
+        return list(self.iter_ramp(travel_mm, offset_deg, steps))
 
     def centerlines(self, state: State | None) -> FloatArray:
         """Every spring's centreline (N_SPK, n+1, 2) in the wheel frame, deformed at ``state``

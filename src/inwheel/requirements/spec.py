@@ -23,7 +23,7 @@ the schema, never a solver).
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Literal
 
@@ -99,7 +99,18 @@ class Requirements:
     stopper_gap: float | None = None
     stopper_stiffness: float = 0.0
     wheel_diameter: float | None = None
-    source: str = ""
+    source: str = field(default="", compare=False)  # where it was read (not part of its value)
+
+    def constraint_items(self) -> tuple[Requirement, ...]:
+        """The requirements an optimizer can hold as constraints (:data:`LOOP_KINDS`)."""
+        return tuple(r for r in self.items if r.kind in LOOP_KINDS)
+
+
+#: the kinds computed on the beam model: cheap enough to be optimization constraints
+LOOP_KINDS: tuple[str, ...] = ("stiffness", "travel", "stopper", "contact", "cyclic",
+                               "rolling_fatigue", "impact", "temperature")
+#: the kinds an optimization checks on its result only (a 3D CalculiX run per design)
+RESULT_KINDS: tuple[str, ...] = ("side_load",)
 
 
 _N = 1e9  # the largest force (N) or cycle count accepted
@@ -225,6 +236,30 @@ def load_requirements(path: str | Path) -> Requirements:
         raise InputError(f"{p}: no [requirements] table (see docs/requirements.md)",
                          "requirements")
     return requirements_from_dict(raw["requirements"], source=p.name)
+
+
+def requirements_to_dict(reqs: Requirements) -> dict[str, Any]:
+    """The TOML-shaped ``[requirements]`` table of ``reqs`` (round-trips through
+    :func:`requirements_from_dict`): the settings given, then one sub-table per requirement
+    with its kind and the fields it sets."""
+    out: dict[str, Any] = {}
+    for key in SETTINGS:
+        v = getattr(reqs, key)
+        if v is not None and not (key == "stopper_stiffness" and v == 0.0):
+            out[key] = v
+    for r in reqs.items:
+        t: dict[str, Any] = {"kind": r.kind}
+        if r.description:
+            t["description"] = r.description
+        for f in KIND_FIELDS.get(r.kind, ()):
+            v = getattr(r, f)
+            if f == "stopper_takes_rest":
+                if v:
+                    t[f] = True
+            elif v is not None:
+                t[f] = list(v) if isinstance(v, tuple) else v
+        out[r.name] = t
+    return out
 
 
 def requirement_fields() -> tuple[str, ...]:
