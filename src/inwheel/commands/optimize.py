@@ -189,7 +189,30 @@ def _print_result(res: Any) -> None:
     for t in prob.ties:
         print(f"  {t.name:8s} = {t.source} (tie)")
     _print_margins(prob, c)
+    if not c.reached:
+        print("  misses: " + "; ".join(missed(prob, c)))
     print()
+
+
+def missed(prob: Any, c: Any) -> list[str]:
+    """What keeps evaluation ``c`` from meeting the targets, one phrase per target."""
+    from inwheel.optimize.cost import violations
+
+    if c.status != "ok":
+        return [f"the design is {c.status} ({c.reason})"]
+    spec = prob.cost
+    vk, vs = violations(c.stiffness_N_per_mm, c.max_stress_MPa, spec)
+    out = []
+    if vk > 0:
+        out.append(f"stiffness ({100 * (vk + spec.stiffness_tolerance):.3g} % off "
+                   f"{spec.target_stiffness_N_per_mm:g} N/mm, tolerance "
+                   f"{100 * spec.stiffness_tolerance:g} %)")
+    if vs > 0:
+        out.append(f"stress ({c.max_stress_MPa:.4g} > {spec.design_stress_MPa:g} MPa)")
+    out += [f"requirement {m.name} ({m.status}"
+            + ("" if m.margin is None else f", margin {100 * m.margin:+.2f} %") + ")"
+            for m in c.requirements if m.shortfall > 0]
+    return out
 
 
 def _print_margins(prob: Any, c: Any) -> None:
@@ -347,6 +370,8 @@ def _run_json(res: Any) -> dict[str, Any]:
             "requirements_violation": c.requirements_violation,
             "requirements_binding": None if w is None else w.name,
         })
+    if not c.reached:
+        out["optimization"]["targets_missed"] = missed(prob, c)
     return out
 
 
