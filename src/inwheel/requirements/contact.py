@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from inwheel.requirements.probe import Probe, State
@@ -27,28 +28,69 @@ def polyline_clearance(P: FloatArray, hp: FloatArray, Q: FloatArray, hq: FloatAr
                        ) -> FloatArray:
     """For every point of P (m, 2) with section height hp (m,), the clearance to the
     polyline Q (k, 2) with heights hq (k,): min over Q's segments of distance − (hp + h)/2,
-    h interpolated at the closest point (mm, negative = overlap)."""
-    from scipy.spatial import cKDTree
+    h interpolated at the closest point (mm, negative = overlap). Exact for every point (a
+    compiled loop over the m × (k − 1) point–segment pairs)."""
+    P = np.ascontiguousarray(P, dtype=np.float64)
+    Q = np.ascontiguousarray(Q, dtype=np.float64)
+    return _clearance(P, np.ascontiguousarray(hp, dtype=np.float64), Q,
+                      np.ascontiguousarray(hq, dtype=np.float64))
 
-    A, B = Q[:-1], Q[1:]
-    AB = B - A
-    # only points near Q can touch it: a point within (hp + h)/2 <= hmax of a segment has a
-    # node of Q within hmax + (longest segment)/2; the others get that distance as a bound
-    reach = float(np.max(hp) + np.max(hq)) * 0.5 + 0.5 * float(np.sqrt(np.max(
-        np.einsum("ij,ij->i", AB, AB))))
-    nn, _ = cKDTree(Q).query(P)
-    near = nn < reach
-    out = nn - reach + 1e-9
-    if not np.any(near):
-        return out
-    P, hp = P[near], hp[near]
-    L2 = np.maximum(np.einsum("ij,ij->i", AB, AB), 1e-300)
-    AP = P[:, None, :] - A[None, :, :]
-    t = np.clip(np.einsum("mkj,kj->mk", AP, AB) / L2, 0.0, 1.0)
-    close = A[None] + t[..., None] * AB[None]
-    dist = np.linalg.norm(P[:, None, :] - close, axis=-1)
-    h = hq[:-1][None] + t * (hq[1:] - hq[:-1])[None]
-    out[near] = np.min(dist - 0.5 * (hp[:, None] + h), axis=1)
+
+_CHUNK = 8  # segments per bounding circle of the pruned search
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def _clearance(P: FloatArray, hp: FloatArray, Q: FloatArray, hq: FloatArray
+               ) -> FloatArray:  # pragma: no cover - compiled
+    """Exact point-to-polyline clearances, pruned: Q's segments in chunks of ``_CHUNK``, each
+    with a bounding circle; a chunk whose lower bound (distance to the circle − the largest
+    half-height sum) cannot beat the best so far is skipped. The previous point's best chunk
+    is tried first (neighbouring points have neighbouring closest segments)."""
+    m, k = P.shape[0], Q.shape[0]
+    ns = k - 1
+    nc = (ns + _CHUNK - 1) // _CHUNK
+    cx = np.empty(nc)
+    cy = np.empty(nc)
+    cr = np.empty(nc)
+    ch = np.empty(nc)
+    for c in range(nc):
+        j0, j1 = c * _CHUNK, min((c + 1) * _CHUNK, ns)
+        sx, sy, hmax = 0.0, 0.0, -np.inf
+        for j in range(j0, j1 + 1):
+            sx += Q[j, 0]
+            sy += Q[j, 1]
+            hmax = max(hmax, hq[j])
+        n = j1 - j0 + 1
+        sx /= n
+        sy /= n
+        r = 0.0
+        for j in range(j0, j1 + 1):
+            r = max(r, np.sqrt((Q[j, 0] - sx) ** 2 + (Q[j, 1] - sy) ** 2))
+        cx[c], cy[c], cr[c], ch[c] = sx, sy, r, hmax
+    out = np.empty(m)
+    first = 0
+    for i in range(m):
+        px, py = P[i, 0], P[i, 1]
+        best = np.inf
+        best_c = first
+        for step in range(nc):
+            c = (first + step) % nc
+            lb = np.sqrt((px - cx[c]) ** 2 + (py - cy[c]) ** 2) - cr[c] - 0.5 * (hp[i] + ch[c])
+            if lb >= best:
+                continue
+            for j in range(c * _CHUNK, min((c + 1) * _CHUNK, ns)):
+                ax, ay = Q[j, 0], Q[j, 1]
+                bx, by = Q[j + 1, 0] - ax, Q[j + 1, 1] - ay
+                L2 = max(bx * bx + by * by, 1e-300)
+                t = ((px - ax) * bx + (py - ay) * by) / L2
+                t = min(max(t, 0.0), 1.0)
+                dx, dy = px - (ax + t * bx), py - (ay + t * by)
+                h = hq[j] + t * (hq[j + 1] - hq[j])
+                v = np.sqrt(dx * dx + dy * dy) - 0.5 * (hp[i] + h)
+                if v < best:
+                    best, best_c = v, c
+        out[i] = best
+        first = best_c
     return out
 
 
