@@ -222,3 +222,25 @@ def test_violation_and_penalty() -> None:
     # thesis form: ρ · n_angles · K_d² · v_R
     assert requirement_penalty(0.01, spec, 1) == pytest.approx(100.0 * 30.0**2 * 0.01)
     assert requirement_penalty(0.0, spec, 1) == 0.0
+
+
+@pytest.mark.slow
+def test_bundled_example_meets_its_requirements() -> None:
+    # examples/optimize_handtruck_requirements.toml: the §8.1 problem with a stopper, its
+    # overload, a dynamic test and a travel limit held (about 20 s for 120 evaluations)
+    root = Path(__file__).resolve().parents[2]
+    d = load_design(root / "examples" / "optimize_handtruck_requirements.toml")
+    res = start_run(d, None, evaluations=120)
+    c = res.chosen
+    assert c.reached and res.first_reached is not None
+    assert {m.name for m in c.requirements} == {"overload", "overload/engage", "dynamic_400N",
+                                                "travel_max_load"}
+    # the whole list re-checked on the chosen design at the design's own mesh
+    assert d.requirements is not None
+    rows = check(res.chosen_design(), d.requirements)
+    assert all(r.status == "pass" for r in rows)
+    # the unconstrained optimum of the same problem fails the dynamic test
+    plain = start_run(load_design(root / "examples" / "optimize_handtruck_fixed.toml"), None,
+                      evaluations=120)
+    dyn = [r for r in check(plain.chosen_design(), d.requirements) if r.name == "dynamic_400N"]
+    assert dyn[0].status == "fail"

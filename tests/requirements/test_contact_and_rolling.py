@@ -82,3 +82,21 @@ def test_first_contact_does_not_move_with_the_mesh() -> None:
         assert c.travel_mm is not None
         t.append(c.travel_mm)
     assert t[0] == pytest.approx(t[1], rel=5e-3)
+
+
+def test_pruned_clearance_equals_the_dense_one() -> None:
+    # the compiled, pruned search (bounding circles of segment chunks) against the dense
+    # point × segment computation, on random polylines of 2-200 points
+    rng = np.random.default_rng(7)
+    for _ in range(100):
+        m, k = int(rng.integers(2, 200)), int(rng.integers(2, 200))
+        P = np.cumsum(rng.normal(size=(m, 2)), axis=0)
+        Q = np.cumsum(rng.normal(size=(k, 2)), axis=0) + 3.0 * rng.normal(size=2)
+        hp, hq = 2.0 * rng.random(m), 2.0 * rng.random(k)
+        A, AB = Q[:-1], Q[1:] - Q[:-1]
+        t = np.clip(np.einsum("mkj,kj->mk", P[:, None, :] - A[None], AB)
+                    / np.einsum("ij,ij->i", AB, AB), 0.0, 1.0)
+        dist = np.linalg.norm(P[:, None, :] - (A[None] + t[..., None] * AB[None]), axis=-1)
+        h = hq[:-1][None] + t * (hq[1:] - hq[:-1])[None]
+        dense = np.min(dist - 0.5 * (hp[:, None] + h), axis=1)
+        assert np.allclose(polyline_clearance(P, hp, Q, hq), dense, rtol=0, atol=1e-12)
