@@ -22,7 +22,12 @@ from opt_helpers import small_raw, subprocess_env, write_design
 from inwheel.design import design_from_dict, dumps_design, load_design
 from inwheel.errors import InputError
 from inwheel.optimize import load_result, resume_run, start_run
-from inwheel.optimize.cost import Margin, requirement_penalty, requirements_violation
+from inwheel.optimize.cost import (
+    HUGE_SHORTFALL,
+    Margin,
+    requirement_penalty,
+    requirements_violation,
+)
 from inwheel.optimize.history import RunStore
 from inwheel.optimize.problem import problem_from_design
 from inwheel.requirements import evaluate as check
@@ -217,11 +222,16 @@ def test_violation_and_penalty() -> None:
     m = (Margin("a", 0.1, "pass"), Margin("b", -0.05, "fail"), Margin("c", None, "fail"),
          Margin("d", None, "not computed"), Margin("e", None, "pass"))
     assert requirements_violation(m) == pytest.approx(0.05 + 1.0 + 1.0)
+    assert Margin("f", -np.inf, "fail").shortfall == HUGE_SHORTFALL
     d = design_from_dict(_raw({"t400": TRAVEL}))
-    spec = problem_from_design(d, check_bounds=False).cost
-    # thesis form: ρ · n_angles · K_d² · v_R
-    assert requirement_penalty(0.01, spec, 1) == pytest.approx(100.0 * 30.0**2 * 0.01)
+    prob = problem_from_design(d, check_bounds=False)
+    spec = prob.cost
+    # thesis form: ρ · n_angles · K_d² · v/(1 + v)
+    assert requirement_penalty(0.01, spec, 1) == pytest.approx(100.0 * 30.0**2 * 0.01 / 1.01)
     assert requirement_penalty(0.0, spec, 1) == 0.0
+    # saturating: a huge violation costs less than an invalid design at the start point
+    assert requirement_penalty(HUGE_SHORTFALL, spec, 1) < spec.penalty
+    assert spec.penalty == pytest.approx(100.0 * 1 * 30.0**2)
 
 
 @pytest.mark.slow

@@ -365,7 +365,8 @@ def _run_json(res: Any) -> dict[str, Any]:
 
         w = worst_margin(c.requirements)
         out["optimization"].update({
-            "requirements_held": [{"name": m.name, "margin": m.margin, "status": m.status}
+            "requirements_held": [{"name": m.name, "margin": fin(m.margin)
+                                   if m.margin is not None else None, "status": m.status}
                                   for m in c.requirements],
             "requirements_violation": c.requirements_violation,
             "requirements_binding": None if w is None else w.name,

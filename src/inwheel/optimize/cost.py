@@ -21,13 +21,17 @@ Requirements as constraints (``optimize.requirements``, ``docs/optimize.md``): e
 evaluation also computes the rows of the test list's beam-model kinds
 (:func:`inwheel.requirements.checks.loop_rows`) and their violation
 v_R = Σ_rows max(0, −margin), a row that fails without a margin or is not computed counting 1
-(a 100 % shortfall). It enters as one more exact penalty::
+(a 100 % shortfall). It enters as one more penalty, exact near the constraint and saturating
+far from it::
 
-    constrained forms:  cost = f + ρ · (v_K + v_S + v_R)
-    thesis form:        cost = thesis cost + ρ · n_angles · K_d² · v_R
+    constrained forms:  cost = f + ρ · (v_K + v_S + φ(v_R))
+    thesis form:        cost = thesis cost + ρ · n_angles · K_d² · φ(v_R),   φ(v) = v/(1 + v)
 
-(n_angles · K_d² is the thesis cost's own scale: the default C). An evaluation meets the
-targets only when v_R = 0 as well.
+(n_angles · K_d² is the thesis cost's own scale: the default C). φ'(0) = 1, so a small
+violation costs what the exact penalty ρ·v_R would; φ < 1, so a design failing its
+requirements by a lot (a Miner's sum of 180 against 1) never costs more than an invalid design
+(ρ · n_angles · K_d² and 1e4 are the default penalties), which would steer the search into the
+invalid part of the box. An evaluation meets the targets only when v_R = 0 as well.
 
 Invalid or failed evaluations (geometry rejected, Newton not converged, non-finite result,
 a cost that is not finite, e.g. overflowing its squares) are recorded with their reason and
@@ -115,12 +119,19 @@ class Margin(NamedTuple):
 
     @property
     def shortfall(self) -> float:
-        """max(0, −margin); 1 for a fail without a margin or a row not computed."""
+        """max(0, −margin); 1 for a fail without a margin or a row not computed;
+        :data:`HUGE_SHORTFALL` for a margin that is not finite (an infinite fatigue damage)."""
         if self.status == "pass":
             return 0.0
-        if self.margin is None or not math.isfinite(self.margin):
+        if self.margin is None:
             return 1.0
+        if not math.isfinite(self.margin):
+            return HUGE_SHORTFALL
         return max(0.0, -self.margin)
+
+
+#: the shortfall of a row whose margin is not finite (finite, so that every cost stays finite)
+HUGE_SHORTFALL = 1e9
 
 
 def requirements_violation(margins: tuple[Margin, ...]) -> float:
@@ -129,12 +140,13 @@ def requirements_violation(margins: tuple[Margin, ...]) -> float:
 
 
 def requirement_penalty(violation: float, spec: CostSpec, n_angles: int) -> float:
-    """The cost added for a requirements violation v_R (see the module docstring)."""
+    """The cost added for a requirements violation v_R: ρ · scale · v_R / (1 + v_R) (see the
+    module docstring; scale n_angles · K_d² for the thesis form, 1 for the others)."""
     if violation <= 0.0:
         return 0.0
     scale = n_angles * spec.target_stiffness_N_per_mm ** 2 if spec.objective == "thesis" \
         else 1.0
-    return spec.penalty_weight * scale * violation
+    return spec.penalty_weight * scale * violation / (1.0 + violation)
 
 
 def worst_margin(margins: tuple[Margin, ...]) -> Margin | None:

@@ -158,7 +158,7 @@ class Problem:
     its own mesh, used to verify the best point. ``start``: the start point in the unit box.
     ``requirements``: the test list of ``optimize.requirements`` (None: none); its kinds of
     :data:`~inwheel.requirements.spec.LOOP_KINDS` are constraints of every evaluation
-    (:func:`inwheel.optimize.cost.requirement_rows`), the others are checked on the result."""
+    (:func:`inwheel.optimize.cost.requirement_margins`), the others are checked on the result."""
 
     design: Design
     final_design: Design
