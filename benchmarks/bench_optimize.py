@@ -12,6 +12,13 @@ bound checks and the process pool start. The best design is re-analysed independ
     python benchmarks/bench_optimize.py                      # all problems and algorithms
     python benchmarks/bench_optimize.py --problems fixed --algorithms cmaes --workers 2
     python benchmarks/bench_optimize.py --seeds 1,2,3,4,5 --json bench.json
+    python benchmarks/bench_optimize.py --reading thesis     # the thesis's model (see below)
+
+``--reading`` chooses the wheel model the problems are solved in: ``as-built`` (the default of
+a design file: fused joints, plate width, curved-bar stress; docs/analysis.md) or ``thesis``
+(embedded clamp, plane stress, straight-bar stress: the model the thesis posed its §8
+problems in). As built, the §8.3 revolute targets are out of reach within the example's
+bounds (docs/optimize.md), so its rows there measure a run that cannot succeed.
 """
 
 from __future__ import annotations
@@ -31,7 +38,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from inwheel.design import load_design  # noqa: E402
+from inwheel.design import Design, load_design  # noqa: E402
 from inwheel.optimize.problem import problem_from_design, with_budget  # noqa: E402
 from inwheel.optimize.runners import make_executor, run  # noqa: E402
 from inwheel.solvers import analyze  # noqa: E402
@@ -42,10 +49,19 @@ PROBLEMS = {
 }
 
 
-def bench_one(problem: str, algorithm: str, budget: int, workers: int, seed: int
-              ) -> dict[str, Any]:
-    t0 = time.perf_counter()
+def load_problem_design(problem: str, reading: str) -> Design:
+    """The bundled problem's design in the chosen reading (``as-built`` keeps the file's)."""
     design = load_design(PROBLEMS[problem])
+    if reading == "thesis":
+        design = design.with_joints(clamp="embedded").with_mesh(width="plane",
+                                                                curved_stress=False)
+    return design
+
+
+def bench_one(problem: str, algorithm: str, budget: int, workers: int, seed: int,
+              reading: str = "as-built") -> dict[str, Any]:
+    t0 = time.perf_counter()
+    design = load_problem_design(problem, reading)
     prob = problem_from_design(design, algorithm=algorithm, seed=seed)
     prob = with_budget(prob, budget)
     prob = replace(prob, budget=replace(prob.budget, stop_when_reached=True, wall_s=None))
@@ -62,8 +78,8 @@ def bench_one(problem: str, algorithm: str, budget: int, workers: int, seed: int
         prob.cost.stiffness_tolerance
     ok = bool(abs(k - kd).max() <= tol * kd and check.max_stress_MPa <= sd)
     return {
-        "problem": problem, "algorithm": algorithm, "workers": workers, "seed": seed,
-        "reached": ok, "evaluations": res.evaluations,
+        "problem": problem, "reading": reading, "algorithm": algorithm, "workers": workers,
+        "seed": seed, "reached": ok, "evaluations": res.evaluations,
         "first_reached_evaluation": res.first_reached, "wall_s": wall,
         "ms_per_evaluation": 1000 * wall / max(res.evaluations, 1),
         "K_N_per_mm": [float(v) for v in k], "max_stress_MPa": float(check.max_stress_MPa),
@@ -72,19 +88,20 @@ def bench_one(problem: str, algorithm: str, budget: int, workers: int, seed: int
     }
 
 
-def bench_warm(problem: str, seed: int, factor: float, start_design: Any) -> dict[str, Any]:
-    """Re-optimization after the target stiffness changes by ``factor``, warm-started from a
-    previous optimum (``start_design``): one gradient start, no bound checks (the box was
-    checked by the first run)."""
+def bench_warm(problem: str, seed: int, target: str, factor: float, start_design: Any
+               ) -> dict[str, Any]:
+    """Re-optimization after a target (``load.target_stiffness`` or ``load.design_stress``)
+    changes by ``factor``, warm-started from a previous optimum (``start_design``): one
+    gradient start, no bound checks (the box was checked by the first run)."""
     t0 = time.perf_counter()
-    kd = start_design.load.target_stiffness
-    d = start_design.with_changes(**{"load.target_stiffness": kd * factor})
+    old = getattr(start_design.load, target.split(".")[1])
+    d = start_design.with_changes(**{target: old * factor})
     prob = problem_from_design(d, algorithm="gradient", seed=seed, check_bounds=False)
     prob = replace(prob, options={**prob.options, "starts": 1},
                    budget=replace(prob.budget, stop_when_reached=True, wall_s=None,
                                   evaluations=200))
     res = run(prob, None)
-    return {"problem": problem, "seed": seed, "factor": factor,
+    return {"problem": problem, "seed": seed, "target": target, "factor": factor,
             "reached": res.first_reached is not None, "evaluations": res.evaluations,
             "wall_s": time.perf_counter() - t0}
 
@@ -98,25 +115,30 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", default="1", help="comma list of seeds, e.g. 1,2,3,4,5")
     ap.add_argument("--json", metavar="FILE")
     ap.add_argument("--warm", action="store_true",
-                    help="gradient: also re-optimize after K_d ±10 %% from each optimum")
+                    help="gradient: also re-optimize after K_d ±10 %% and S_d ±10 %% from "
+                    "each optimum")
+    ap.add_argument("--reading", choices=("as-built", "thesis"), default="as-built",
+                    help="the wheel model: the design file's as-built default, or the "
+                    "thesis's (embedded clamp, plane stress, straight-bar stress)")
     args = ap.parse_args(argv)
     rows = []
     warm: list[dict[str, Any]] = []
     # warm the numba caches so the first run does not pay for compilation
-    analyze(load_design(PROBLEMS["fixed"]), curve=False, torsion=False)
+    analyze(load_problem_design("fixed", args.reading), curve=False, torsion=False)
     grid = itertools.product(args.problems.split(","), args.algorithms.split(","),
                              (int(v) for v in args.workers.split(",")),
                              (int(v) for v in args.seeds.split(",")))
     for p, a, w, seed in grid:
         if a == "anneal" and w > 1:
             continue          # annealing is sequential: one point per step
-        r = bench_one(p, a, args.budget, w, seed)
+        r = bench_one(p, a, args.budget, w, seed, args.reading)
         rows.append(r)
         if args.warm and a == "gradient" and r["reached"]:
-            best = load_design(PROBLEMS[p]).with_changes(**r["design"])
-            for f in (0.9, 1.1):
-                warm.append(bench_warm(p, seed, f, best))
-                print(f"  warm K_d x{f}: {warm[-1]['evaluations']} evals "
+            best = load_problem_design(p, args.reading).with_changes(**r["design"])
+            for target, f in itertools.product(("load.target_stiffness",
+                                                "load.design_stress"), (0.9, 1.1)):
+                warm.append(bench_warm(p, seed, target, f, best))
+                print(f"  warm {target} x{f}: {warm[-1]['evaluations']} evals "
                       f"{warm[-1]['wall_s']:.2f} s reached={warm[-1]['reached']}",
                       file=sys.stderr, flush=True)
         print(f"{p:9s} {a:7s} w={w} seed {seed} "
@@ -125,7 +147,8 @@ def main(argv: list[str] | None = None) -> int:
               f"K {min(r['K_N_per_mm']):.2f}-{max(r['K_N_per_mm']):.2f}  "
               f"S {r['max_stress_MPa']:.2f}", file=sys.stderr, flush=True)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python "
-          f"{platform.python_version()}; load average {os.getloadavg()[0]:.2f}")
+          f"{platform.python_version()}; load average {os.getloadavg()[0]:.2f}; "
+          f"reading: {args.reading}")
     print()
     print("| problem | algorithm | workers | seed | targets met | evaluations | wall (s) "
           "| ms/eval | K (N/mm) | max stress (MPa) |")
@@ -152,14 +175,15 @@ def main(argv: list[str] | None = None) -> int:
                   f"{statistics.median(wa):.2f} ({min(wa):.2f}–{max(wa):.2f}) |")
     if warm:
         print()
-        print("| problem | warm re-optimization (K_d ±10 %) | runs met | median evaluations "
-              "(max) | median wall (s) (max) |")
+        print("| problem | warm re-optimization (1 gradient start) | runs met | median "
+              "evaluations (max) | median wall (s) (max) |")
         print("|---|---|---|---|---|")
-        for p in dict.fromkeys(r["problem"] for r in warm):
-            g = [r for r in warm if r["problem"] == p]
+        names = {"load.target_stiffness": "K_d", "load.design_stress": "S_d"}
+        for p, t in dict.fromkeys((r["problem"], r["target"]) for r in warm):
+            g = [r for r in warm if r["problem"] == p and r["target"] == t]
             ev = [r["evaluations"] for r in g]
             wa = [r["wall_s"] for r in g]
-            print(f"| {p} | gradient, 1 start | {sum(r['reached'] for r in g)}/{len(g)} | "
+            print(f"| {p} | {names[t]} ±10 % | {sum(r['reached'] for r in g)}/{len(g)} | "
                   f"{statistics.median(ev):.0f} ({max(ev)}) | "
                   f"{statistics.median(wa):.2f} ({max(wa):.2f}) |")
     if args.json:

@@ -109,15 +109,18 @@ def test_bad_options_are_named():
     assert "gradient" in settings_of(_problem())["algorithm"]
 
 
-def test_constrained_form_with_slsqp_ends_on_its_constraints():
+@pytest.mark.parametrize("reading", ["as-built", "thesis"])
+def test_constrained_form_with_slsqp_ends_on_its_constraints(reading):
     # minimize S/S_d subject to |K - K_d| <= 2 % K_d and S <= S_d: the stress falls until the
     # stiffness constraint is active (K at K_d (1 + tol), the softer side costs stress)
-    # The thesis's reading (rigid clamps, plane stress): on the as-built default SLSQP's line
-    # search stalls at K + 1.986 % and 25.2 MPa without converging in 60 evaluations (open:
-    # a kink of the fused clamp or the plate factor in the heights is suspected)
+    # As built (the default) and in the thesis's reading (rigid clamps, plane stress). With
+    # the KS gradient missing its normalizer's term, SLSQP's line search stalled as built at
+    # K + 1.986 % and 25.2 MPa for 60 evaluations; it converges in 16 now.
     d = small_design(elements=40, angles=3, algorithm="gradient", objective="stress",
-                     budget=30, options={"starts": 1}).with_changes(
-        **{"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False})
+                     budget=30, options={"starts": 1})
+    if reading == "thesis":
+        d = d.with_changes(**{"joints.clamp": "embedded", "mesh.width": "plane",
+                              "mesh.curved_stress": False})
     r = start_run(d, None)
     assert r.reason.startswith("algorithm")          # SLSQP converged within the budget
     best = r.chosen

@@ -22,7 +22,8 @@ Algorithm (``algorithm = "gradient"``), options in ``[optimize.options]``:
   constraints with their gradients, the cheapest constrained method here) for the
   constrained forms;
 - ``starts``: starts (default 4): the start design, then a scrambled Sobol set (seeded);
-- ``max_evaluations``: per start (default 60); ``tolerance``: scipy's ftol/xtol (default 1e-10).
+- ``max_evaluations``: per start (default 60); ``tolerance``: scipy's ftol/xtol (default 1e-10
+  for least_squares, 1e-6 for SLSQP and trust-constr).
 
 Each start ends when scipy converges; the next start begins unless the runner stopped the
 run (budget, targets met). The algorithm is deterministic in its seed and the told values, so
@@ -283,7 +284,9 @@ class GradientAlgorithm(Algorithm):
         self.method = str(m)
         self.starts = self._option("starts", 4, int)
         self.max_evaluations = self._option("max_evaluations", 60, int)
-        self.tolerance = self._option("tolerance", 1e-10, lo=0.0, lo_open=True)
+        # None: by method (least_squares 1e-10; SLSQP and trust-constr 1e-6, see _main)
+        self.tolerance: float | None = (self._option("tolerance", 1e-10, lo=0.0, lo_open=True)
+                                        if "tolerance" in self.options else None)
         lm = self.options.get("least_squares_method", "trf")
         if lm not in ("trf", "dogbox"):
             raise InputError(f"must be trf or dogbox, got {lm!r}",
@@ -344,7 +347,11 @@ class GradientAlgorithm(Algorithm):
                     raise InputError("least_squares needs the thesis objective (a sum of "
                                      "squares); use SLSQP or trust-constr",
                                      "optimize.options.method")
-                tol = self.tolerance
+                # least_squares stops on its ftol/xtol/gtol; SLSQP's ftol of 1e-10 on S/S_d
+                # made it dither over the active node's last 1e-4 (36 evaluations against
+                # 17 at 1e-6, with S equal to 1e-3 MPa)
+                tol = self.tolerance if self.tolerance is not None else \
+                    (1e-10 if method == "least_squares" else 1e-6)
                 if method == "least_squares":
                     def fun(x: FloatArray) -> FloatArray:
                         return self._der(self._request(x)).residuals

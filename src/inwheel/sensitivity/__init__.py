@@ -402,6 +402,9 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
     e = np.exp(r * (allsig / S - 1.0)) if S > 0 else np.ones_like(allsig)
     ks = S + S / r * math.log(float(e.sum())) if S > 0 else 0.0
     w = e / e.sum()
+    # S_KS depends on the node stresses twice: through each σ_i (weight w_i) and through the
+    # normalizer S = σ_active, ∂S_KS/∂S = 1 + ln(Σ e)/r − Σ w_i σ_i / S
+    ks_of_s = (1.0 + math.log(float(e.sum())) / r - float(w @ allsig) / S) if S > 0 else 0.0
     rows: list[FieldSensitivity] = []
     volumes: list[float] = []
     base_volume = springs_volume(p.geometry.spoke, p.design.wheel.n_spokes)
@@ -422,7 +425,7 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
             dtr.append(der.dz[0])
             dsig.append(der.dsigma)
         dS = float(dsig[ia][k_sp, i_node])
-        dks = float(w @ np.concatenate([d.ravel() for d in dsig]))
+        dks = float(w @ np.concatenate([d.ravel() for d in dsig])) + ks_of_s * dS
         rows.append(FieldSensitivity(pert.name, pert.unit, math.nan, pert.h,
                                      np.array(dK), np.array(dtr), dS, dks,
                                      one_sided, dsig))
