@@ -95,3 +95,29 @@ def test_spring_count_study(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert (tmp_path / "s.n6.db").exists() and (tmp_path / "s.n7.db").exists()
     rec = json.loads((tmp_path / "s.json").read_text())
     assert rec["run"] in (str(tmp_path / "s.n6.db"), str(tmp_path / "s.n7.db"))
+
+
+def test_gradient_cli_keeps_the_json_keys_and_resumes(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    # `--algorithm gradient --json F` writes today's keys: wall_s, optimization.targets_met
+    d = write_design(tmp_path / "g.toml", small_raw(budget=30))
+    out, js = tmp_path / "run.db", tmp_path / "g.json"
+    assert main(["optimize", str(d), "--algorithm", "gradient", "--out", str(out),
+                 "--json", str(js), "--no-plot", "--quiet"]) == 0
+    rec = json.loads(js.read_text())
+    opt = rec["optimization"]
+    assert opt["algorithm"] == "gradient" and opt["targets_met"] is True
+    assert 0 < rec["wall_s"] < 60 and rec["evaluations"] <= 30
+    # the top-level K and S are the final analysis at the design's own mesh (240 elements);
+    # targets_met is the search's verdict on its 12-element mesh (one load angle)
+    assert opt["search_elements"] == 12
+    assert len(rec["stiffness_N_per_mm"]) == 1 and rec["max_stress_MPa"] > 0
+    # the store shows the run; a resume with a larger budget replays it and carries on
+    capsys.readouterr()
+    assert main(["runs", "show", str(out)]) == 0
+    assert "gradient (seed 1)" in capsys.readouterr().out
+    assert main(["optimize", "--resume", str(out), "--budget", "40", "--quiet", "--no-plot",
+                 "--json", str(js)]) == 0
+    again = json.loads(js.read_text())
+    assert again["optimization"]["targets_met"] is True
+    assert again["stiffness_N_per_mm"] == pytest.approx(rec["stiffness_N_per_mm"], rel=1e-2)
