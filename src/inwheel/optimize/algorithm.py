@@ -10,6 +10,8 @@ run resumes (:mod:`inwheel.optimize.runners`).
 from __future__ import annotations
 
 import importlib
+import queue
+import threading
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from typing import Any
@@ -91,6 +93,93 @@ class Algorithm(ABC):
                 raise InputError(f"unknown option for {self.name}; known: "
                                  f"{', '.join(sorted(allowed))}", f"optimize.options.{k}")
 
+
+
+class Stop(Exception):
+    """Raised inside a scipy loop (:class:`ScipyLoop`) to end it."""
+
+
+class ScipyLoop(Algorithm):
+    """An algorithm whose search is a scipy routine with its own loop, driven through
+    ask/tell: the routine runs in a helper thread that hands each batch out through
+    :meth:`ask` (:meth:`_exchange`) and waits for the answer (:meth:`_answer`), so the
+    thread is always blocked while the caller works and the sequence of points is exactly
+    scipy's. :meth:`close` (or a budget stop) makes :meth:`_exchange` raise :class:`Stop`,
+    which ends scipy's loop and the thread. Subclasses implement :meth:`_search`."""
+
+    thread_name = "inwheel-scipy"
+
+    def __init__(self, n: int, start: FloatArray, seed: int,
+                 options: Mapping[str, Any] | None = None) -> None:
+        super().__init__(n, start, seed, options)
+        self._to_caller: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=1)
+        self._to_scipy: queue.Queue[Any] = queue.Queue(maxsize=1)
+        self._thread: threading.Thread | None = None
+        self._pending: tuple[str, Any] | None = None
+        self._stopped: str | None = None
+
+    @abstractmethod
+    def _search(self) -> str:
+        """Run the scipy routine (in the helper thread); returns why it ended."""
+
+    # the scipy side -----------------------------------------------------------------------
+    def _exchange(self, points: FloatArray) -> Any:
+        """Hand ``points`` (k, n) to the caller and return its answer."""
+        self._to_caller.put(("ask", points))
+        reply = self._to_scipy.get()
+        if reply is None:
+            raise Stop
+        return reply
+
+    def _main(self) -> None:
+        try:
+            self._to_caller.put(("done", self._search()))
+        except Stop:
+            pass
+        except BaseException as exc:  # report scipy's errors to the caller
+            self._to_caller.put(("error", exc))
+
+    def _next(self) -> None:
+        kind, payload = self._to_caller.get()
+        if kind == "error":
+            self._stopped = f"error: {payload}"
+            raise payload
+        if kind == "done":
+            self._stopped = str(payload)
+            self._pending = None
+        else:
+            self._pending = (kind, payload)
+
+    # ask / tell ---------------------------------------------------------------------------
+    def ask(self) -> FloatArray:
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._main, name=self.thread_name,
+                                            daemon=True)
+            self._thread.start()
+            self._next()
+        if self._pending is None:
+            raise RuntimeError(f"the {self.name} algorithm has ended")
+        return np.clip(np.asarray(self._pending[1], dtype=float), 0.0, 1.0)
+
+    def _answer(self, reply: Any) -> None:
+        """Give scipy the answer to the batch last asked and wait for the next one."""
+        if self._pending is None:
+            raise RuntimeError("tell() without ask()")
+        self._pending = None
+        self._to_scipy.put(reply)
+        self._next()
+
+    @property
+    def stopped(self) -> str | None:
+        return self._stopped
+
+    def close(self) -> None:
+        if self._thread is not None and self._thread.is_alive():
+            if self._pending is not None:
+                self._pending = None
+                self._to_scipy.put(None)
+            self._thread.join(timeout=10)
+        self._thread = None
 
 def _interval(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
     a = "(-inf" if lo is None else ("(" if lo_open else "[") + f"{lo:g}"

@@ -2,10 +2,10 @@
 
 scipy runs its own loop and calls a map-like ``workers`` callable once per generation with
 the whole population (``updating = "deferred"``). We hand it a map that passes the batch out
-through :meth:`ask` and waits for :meth:`tell`: scipy's loop runs in a helper thread that is
-always blocked while the caller works, so the sequence of points is exactly scipy's for the
-seed (no re-implementation to keep faithful). Stopping early (budget) raises inside the
-map, which ends scipy's loop and the thread.
+through :meth:`ask` and waits for :meth:`tell` (the thread bridge
+:class:`inwheel.optimize.algorithm.ScipyLoop`, shared with the gradient algorithm), so the
+sequence of points is exactly scipy's for the seed (no re-implementation to keep faithful).
+Stopping early (budget) raises inside the map, which ends scipy's loop and the thread.
 
 Options: ``popsize`` (scipy's multiplier: population = popsize·n, default 15), ``strategy``
 (default "best1bin"), ``mutation`` (default [0.5, 1.0], dithering), ``recombination``
@@ -17,15 +17,13 @@ gradients on a cost whose stress term is not smooth.
 from __future__ import annotations
 
 import logging
-import queue
-import threading
 from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
 from inwheel.errors import InputError
-from inwheel.optimize.algorithm import Algorithm, FloatArray
+from inwheel.optimize.algorithm import FloatArray, ScipyLoop
 
 log = logging.getLogger(__name__)
 
@@ -35,12 +33,9 @@ STRATEGIES = ("best1bin", "best1exp", "rand1bin", "rand1exp", "rand2bin", "rand2
 INITS = ("latinhypercube", "sobol", "halton", "random")
 
 
-class _Stop(Exception):
-    """Raised inside scipy's loop to end it."""
-
-
-class DifferentialEvolution(Algorithm):
+class DifferentialEvolution(ScipyLoop):
     name = "de"
+    thread_name = "inwheel-de"
 
     def __init__(self, n: int, start: FloatArray, seed: int,
                  options: Mapping[str, Any] | None = None) -> None:
@@ -54,11 +49,6 @@ class DifferentialEvolution(Algorithm):
         self.tol = self._option("tol", 0.01, lo=0.0)
         self.atol = self._option("atol", 0.0, lo=0.0)
         self.init = self._choice("init", "latinhypercube", INITS)
-        self._to_caller: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=1)
-        self._to_scipy: queue.Queue[Any] = queue.Queue(maxsize=1)
-        self._thread: threading.Thread | None = None
-        self._pending: tuple[str, Any] | None = None
-        self._stopped: str | None = None
 
     def _choice(self, key: str, default: str, allowed: tuple[str, ...]) -> str:
         v = self.options.get(key, default)
@@ -84,65 +74,18 @@ class DifferentialEvolution(Algorithm):
     # the scipy side -----------------------------------------------------------------------
     def _map(self, func: Any, iterable: Iterable[Any]) -> list[float]:
         X = np.array([np.asarray(x, dtype=float) for x in iterable])
-        self._to_caller.put(("ask", X))
-        reply = self._to_scipy.get()
-        if reply is None:
-            raise _Stop
-        return [float(c) for c in reply]
+        return [float(c) for c in self._exchange(X)]
 
-    def _main(self) -> None:
+    def _search(self) -> str:
         from scipy.optimize import differential_evolution
 
-        try:
-            res = differential_evolution(
-                lambda x: 0.0, [(0.0, 1.0)] * self.n, strategy=self.strategy,
-                maxiter=10**9, popsize=self.popsize, tol=self.tol, atol=self.atol,
-                mutation=self.mutation, recombination=self.recombination,
-                rng=np.random.default_rng(self.seed), polish=False, init=self.init,
-                updating="deferred", workers=self._map, x0=self.start)
-            self._to_caller.put(("done", str(res.message)))
-        except _Stop:
-            pass
-        except BaseException as exc:  # report scipy's errors to the caller
-            self._to_caller.put(("error", exc))
-
-    def _next(self) -> None:
-        kind, payload = self._to_caller.get()
-        if kind == "error":
-            self._stopped = f"error: {payload}"
-            raise payload
-        if kind == "done":
-            self._stopped = f"converged ({payload})"
-            self._pending = None
-        else:
-            self._pending = (kind, payload)
-
-    # ask / tell -------------------------------------------------------------------------
-    def ask(self) -> FloatArray:
-        if self._thread is None:
-            self._thread = threading.Thread(target=self._main, name="inwheel-de",
-                                            daemon=True)
-            self._thread.start()
-            self._next()
-        if self._pending is None:
-            raise RuntimeError("differential evolution has ended")
-        return np.clip(np.asarray(self._pending[1], dtype=float), 0.0, 1.0)
+        res = differential_evolution(
+            lambda x: 0.0, [(0.0, 1.0)] * self.n, strategy=self.strategy,
+            maxiter=10**9, popsize=self.popsize, tol=self.tol, atol=self.atol,
+            mutation=self.mutation, recombination=self.recombination,
+            rng=np.random.default_rng(self.seed), polish=False, init=self.init,
+            updating="deferred", workers=self._map, x0=self.start)
+        return f"converged ({res.message})"
 
     def tell(self, points: FloatArray, costs: FloatArray) -> None:
-        if self._pending is None:
-            raise RuntimeError("tell() without ask()")
-        self._pending = None
-        self._to_scipy.put(np.asarray(costs, dtype=float))
-        self._next()
-
-    @property
-    def stopped(self) -> str | None:
-        return self._stopped
-
-    def close(self) -> None:
-        if self._thread is not None and self._thread.is_alive():
-            if self._pending is not None:
-                self._pending = None
-                self._to_scipy.put(None)
-            self._thread.join(timeout=10)
-        self._thread = None
+        self._answer(np.asarray(costs, dtype=float))

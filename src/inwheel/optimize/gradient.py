@@ -8,9 +8,10 @@ load angle, ties carried along): the cost's gradient in the unit box, and the pi
 method needs (:class:`Derivatives`): the thesis cost's residual vector
 r = (K_i − K_d, √C·q) with q = (S/S_d − 1) ln(S/S_d + 2) (cost = Σ r²) and its Jacobian; the
 constrained forms' objective f and constraints g ≥ 0 (K_i within tol·K_d on both sides,
-S ≤ S_d), scaled by K_d and S_d, with their Jacobians. The peak stress enters through its
-subgradient at the active node (the cost and "targets met" are defined by the true maximum;
-the KS aggregate is in the sensitivity table). An invalid or failed point keeps the penalty
+S ≤ S_d), scaled by K_d and S_d, with their Jacobians. The peak stress enters as the smooth
+KS aggregate (option ``stress = "ks"``, the default, with ``ks_parameter``) or as the true
+maximum with its subgradient at the active node (``stress = "max"``); the cost that is stored
+and "targets met" always use the true maximum. An invalid or failed point keeps the penalty
 cost penalty·(1 + d²) and gets that function's gradient (pointing back to the start design).
 
 Algorithm (``algorithm = "gradient"``), options in ``[optimize.options]``:
@@ -36,8 +37,6 @@ from __future__ import annotations
 
 import logging
 import math
-import queue
-import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -48,7 +47,7 @@ import numpy as np
 
 from inwheel.design import Design
 from inwheel.errors import ConvergenceError, InputError
-from inwheel.optimize.algorithm import Algorithm, FloatArray
+from inwheel.optimize.algorithm import FloatArray, ScipyLoop
 from inwheel.optimize.cost import (
     Evaluation,
     Status,
@@ -252,17 +251,14 @@ def _compose(spec: Any, K: FloatArray, S: float, volume: float, dK: FloatArray,
 
 
 # ------------------------------------------------------------------------------------------
-class _Stop(Exception):
-    pass
-
-
 METHODS = ("auto", "least_squares", "SLSQP", "trust-constr")
 
 
-class GradientAlgorithm(Algorithm):
+class GradientAlgorithm(ScipyLoop):
     """Gradient-based local search from several starts (see the module docstring)."""
 
     name = "gradient"
+    thread_name = "inwheel-gradient"
     wants_gradient = True
 
     def __init__(self, n: int, start: FloatArray, seed: int,
@@ -295,11 +291,6 @@ class GradientAlgorithm(Algorithm):
         xs = self.options.get("x_scale", 1.0)
         self.x_scale: Any = xs if xs == "jac" else self._option("x_scale", 1.0, lo=0.0,
                                                                  lo_open=True)
-        self._to_caller: queue.Queue[tuple[str, Any]] = queue.Queue(maxsize=1)
-        self._to_scipy: queue.Queue[Any] = queue.Queue(maxsize=1)
-        self._thread: threading.Thread | None = None
-        self._pending: tuple[str, Any] | None = None
-        self._stopped: str | None = None
         self._cache: tuple[bytes, Evaluation] | None = None
 
     def start_points(self) -> FloatArray:
@@ -319,10 +310,7 @@ class GradientAlgorithm(Algorithm):
         key = u.tobytes()
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
-        self._to_caller.put(("ask", u[None, :]))
-        reply = self._to_scipy.get()
-        if reply is None:
-            raise _Stop
+        reply = self._exchange(u[None, :])
         self._cache = (key, reply)
         return reply
 
@@ -331,88 +319,62 @@ class GradientAlgorithm(Algorithm):
         assert isinstance(d, Derivatives)
         return d
 
-    def _main(self) -> None:
+    def _search(self) -> str:
         from scipy.optimize import least_squares, minimize
 
         self._cache = None
-        try:
-            for k, x0 in enumerate(self.start_points()):
-                e0 = self._request(x0)
-                d0 = self._der(e0)
-                method = self.method
-                if method == "auto":
-                    method = "least_squares" if d0.residuals.size and \
-                        not d0.constraints.size else "SLSQP"
-                if method == "least_squares" and not d0.residuals.size:
-                    raise InputError("least_squares needs the thesis objective (a sum of "
-                                     "squares); use SLSQP or trust-constr",
-                                     "optimize.options.method")
-                # least_squares stops on its ftol/xtol/gtol; SLSQP's ftol of 1e-10 on S/S_d
-                # made it dither over the active node's last 1e-4 (36 evaluations against
-                # 17 at 1e-6, with S equal to 1e-3 MPa)
-                tol = self.tolerance if self.tolerance is not None else \
-                    (1e-10 if method == "least_squares" else 1e-6)
-                if method == "least_squares":
-                    def fun(x: FloatArray) -> FloatArray:
-                        return self._der(self._request(x)).residuals
+        for k, x0 in enumerate(self.start_points()):
+            e0 = self._request(x0)
+            d0 = self._der(e0)
+            method = self.method
+            if method == "auto":
+                method = "least_squares" if d0.residuals.size and \
+                    not d0.constraints.size else "SLSQP"
+            if method == "least_squares" and not d0.residuals.size:
+                raise InputError("least_squares needs the thesis objective (a sum of "
+                                 "squares); use SLSQP or trust-constr",
+                                 "optimize.options.method")
+            # least_squares stops on its ftol/xtol/gtol; SLSQP's ftol of 1e-10 on S/S_d
+            # made it dither over the active node's last 1e-4 (36 evaluations against
+            # 17 at 1e-6, with S equal to 1e-3 MPa)
+            tol = self.tolerance if self.tolerance is not None else \
+                (1e-10 if method == "least_squares" else 1e-6)
+            if method == "least_squares":
+                def fun(x: FloatArray) -> FloatArray:
+                    return self._der(self._request(x)).residuals
 
-                    def jac(x: FloatArray) -> FloatArray:
-                        return self._der(self._request(x)).residual_jacobian
+                def jac(x: FloatArray) -> FloatArray:
+                    return self._der(self._request(x)).residual_jacobian
 
-                    res = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method=self.ls_method,
-                                        x_scale=self.x_scale,
-                                        ftol=tol, xtol=tol, gtol=tol,
-                                        max_nfev=self.max_evaluations)
+                res = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method=self.ls_method,
+                                    x_scale=self.x_scale,
+                                    ftol=tol, xtol=tol, gtol=tol,
+                                    max_nfev=self.max_evaluations)
+            else:
+                def f(x: FloatArray) -> float:
+                    return self._der(self._request(x)).objective
+
+                def df(x: FloatArray) -> FloatArray:
+                    return self._der(self._request(x)).objective_gradient
+
+                cons: Sequence[dict[str, Any]] = []
+                if d0.constraints.size:
+                    cons = [{"type": "ineq",
+                             "fun": lambda x: self._der(self._request(x)).constraints,
+                             "jac": lambda x: self._der(self._request(x))
+                             .constraint_jacobian}]
+                opts: dict[str, Any] = {"maxiter": self.max_evaluations}
+                if method == "SLSQP":
+                    opts["ftol"] = tol
                 else:
-                    def f(x: FloatArray) -> float:
-                        return self._der(self._request(x)).objective
-
-                    def df(x: FloatArray) -> FloatArray:
-                        return self._der(self._request(x)).objective_gradient
-
-                    cons: Sequence[dict[str, Any]] = []
-                    if d0.constraints.size:
-                        cons = [{"type": "ineq",
-                                 "fun": lambda x: self._der(self._request(x)).constraints,
-                                 "jac": lambda x: self._der(self._request(x))
-                                 .constraint_jacobian}]
-                    opts: dict[str, Any] = {"maxiter": self.max_evaluations}
-                    if method == "SLSQP":
-                        opts["ftol"] = tol
-                    else:
-                        opts["xtol"] = tol
-                        opts["gtol"] = tol
-                    res = minimize(f, x0, jac=df, bounds=[(0.0, 1.0)] * self.n,
-                                   constraints=cons, method=method, options=opts)
-                log.info("gradient start %d (%s): %s", k, method, res.message)
-            self._to_caller.put(("done", f"{self.starts} start(s) converged or ended"))
-        except _Stop:
-            pass
-        except BaseException as exc:  # report scipy's errors to the caller
-            self._to_caller.put(("error", exc))
-
-    def _next(self) -> None:
-        kind, payload = self._to_caller.get()
-        if kind == "error":
-            self._stopped = f"error: {payload}"
-            raise payload
-        if kind == "done":
-            self._stopped = str(payload)
-            self._pending = None
-        else:
-            self._pending = (kind, payload)
+                    opts["xtol"] = tol
+                    opts["gtol"] = tol
+                res = minimize(f, x0, jac=df, bounds=[(0.0, 1.0)] * self.n,
+                               constraints=cons, method=method, options=opts)
+            log.info("gradient start %d (%s): %s", k, method, res.message)
+        return f"{self.starts} start(s) converged or ended"
 
     # ask / tell ---------------------------------------------------------------------------
-    def ask(self) -> FloatArray:
-        if self._thread is None:
-            self._thread = threading.Thread(target=self._main, name="inwheel-gradient",
-                                            daemon=True)
-            self._thread.start()
-            self._next()
-        if self._pending is None:
-            raise RuntimeError("the gradient algorithm has ended")
-        return np.asarray(self._pending[1], dtype=float)
-
     def tell(self, points: FloatArray, costs: FloatArray) -> None:
         raise InputError("the gradient algorithm needs the evaluations with their "
                          "derivatives: tell_evaluations", "optimize.algorithm")
@@ -424,18 +386,4 @@ class GradientAlgorithm(Algorithm):
         if e.derivatives is None:
             raise InputError(f"evaluation {e.index} has no derivatives (a store written by "
                              "another algorithm?)", "--resume")
-        self._pending = None
-        self._to_scipy.put(e)
-        self._next()
-
-    @property
-    def stopped(self) -> str | None:
-        return self._stopped
-
-    def close(self) -> None:
-        if self._thread is not None and self._thread.is_alive():
-            if self._pending is not None:
-                self._pending = None
-                self._to_scipy.put(None)
-            self._thread.join(timeout=10)
-        self._thread = None
+        self._answer(e)
