@@ -389,7 +389,8 @@ def design_from_dict(raw: Mapping[str, Any], base: str | Path | None = None) -> 
     raw = dict(raw)
     opt_raw = raw.pop("optimize", None)
     req_raw = raw.pop("requirements", None)
-    reqs = None if req_raw is None else requirements_from_dict(req_raw, source="[requirements]")
+    reqs = None if req_raw is None else requirements_from_dict(req_raw,
+                                                             source="the design's [requirements]")
     groups: dict[str, dict[str, Any]] = {p: {} for p in _TABLES}
     seen: dict[str, str] = {}
     for key, value in schema.flatten(raw).items():

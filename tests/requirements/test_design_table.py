@@ -67,7 +67,7 @@ def test_command_uses_the_design_table(tmp_path: Path, capsys: pytest.CaptureFix
     save_design(d, p)
     assert main(["requirements", str(p)]) == 0
     text = capsys.readouterr().out
-    assert "requirements of [requirements]" in text and "k " in text
+    assert "requirements of the design's [requirements]" in text and "k " in text
     save_design(d.with_changes(requirements=None), p)
     assert main(["requirements", str(p)]) == 2
     err = capsys.readouterr().err
