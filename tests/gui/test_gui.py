@@ -52,7 +52,8 @@ def wait_idle(page: Any, after: int, timeout: float = 30_000) -> None:
     """Wait until an analysis newer than ``after`` is drawn and none is waiting."""
     page.wait_for_function(
         f"window.inwheel.drawnSeq > {after} && !window.inwheel.inflight && "
-        "!window.inwheel.pending", timeout=timeout)
+        "!window.inwheel.pending && !window.inwheel.drawing && !window.inwheel.toDraw",
+        timeout=timeout)
 
 
 def wheel_data(page: Any) -> list[Any]:
@@ -132,28 +133,47 @@ def test_slider_reanalyses_and_latency(page: Any, tmp_path: Path) -> None:
     k0 = page.evaluate("window.inwheel.last.mean_stiffness_N_per_mm")
     pic0 = wheel_data(page)
     slider = 'input[data-slider="spoke.heights.rim"]'
-    # ~20 drag steps: each an input event, then the redrawn picture (latest wins)
-    page.evaluate("window.inwheel.latencies = []")
+    # 20 drag steps: each an input event, then the redrawn picture (latest wins). The page
+    # measures each from the input event to the first frame painted after the redraw.
+    page.evaluate("window.inwheel.latencies = []; window.inwheel.timings = []")
     for i in range(20):
         after = drawn(page)
         page.evaluate(f"""() => {{ const s = document.querySelector('{slider}');
             s.value = {2.8 + 0.02 * (i + 1)}; s.dispatchEvent(new Event('input')); }}""")
         wait_idle(page, after)
+        if i == 0:  # while dragging: the load angles only; the curve and torsion are pending
+            assert "pending" in page.inner_text("#torsion")
+            assert page.evaluate("window.inwheel.last.pending").count("force_travel") == 1
     lat = page.evaluate("window.inwheel.latencies")
-    med = statistics.median(lat)
-    print(f"\nslider-to-picture latency over {len(lat)} drags at 50 elements per spring: "
-          f"median {med:.1f} ms, min {min(lat):.1f}, max {max(lat):.1f} ms")
     parts = page.evaluate("window.inwheel.timings")
+    med = statistics.median(lat)
+    load = os.getloadavg()[0]
+    print(f"\nslider-to-picture latency over {len(lat)} drags at 50 elements per spring "
+          f"(load average {load:.2f}): median {med:.1f} ms, worst {max(lat):.1f} ms, "
+          f"best {min(lat):.1f} ms")
     print("  of which (median): " + ", ".join(
         f"{k} {statistics.median(t[k] for t in parts):.1f} ms"
-        for k in ("fetch_ms", "server_ms", "plot_ms")))
-    assert len(lat) >= 18
+        for k in ("fetch_ms", "handler_ms", "server_ms", "plot_ms", "paint_ms")) +
+        f"; {sum(t['path'] == 'animate' for t in parts)} of {len(parts)} redrawn by "
+        "Plotly.animate")
+    assert len(lat) == 20
     live = page.evaluate("window.inwheel.last")
     assert live["elements_per_spring"] == 50
     assert live["mean_stiffness_N_per_mm"] > k0  # a thicker spring is stiffer
     h_rim = page.evaluate("window.inwheel.design.spoke.heights.rim")  # the slider's step
     assert h_rim == pytest.approx(3.2, abs=0.01)
     assert page.evaluate("window.inwheel.design.spoke.heights.hub") == "rim"  # the tie stays
+    # the slider held still: the pending figures are filled (same mesh, full analysis)
+    page.wait_for_function("window.inwheel.last.pending.length === 0 && "
+                           "!window.inwheel.drawing", timeout=30_000)
+    filled = page.evaluate("window.inwheel.last")
+    assert filled["elements_per_spring"] == 50
+    assert filled["mean_stiffness_N_per_mm"] == live["mean_stiffness_N_per_mm"]
+    ref50 = analyze(load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(H_RIM=h_rim)
+                    .with_mesh(elements=50))
+    assert filled["torsional_stiffness_N_mm_per_rad"]["ccw"] == pytest.approx(
+        ref50.torsional_stiffness_ccw_N_mm_per_rad, rel=1e-9)
+    assert "pending" not in page.inner_text("#results")
     # release: the design's mesh again, picture changed
     after = drawn(page)
     page.dispatch_event(slider, "change")
@@ -162,8 +182,9 @@ def test_slider_reanalyses_and_latency(page: Any, tmp_path: Path) -> None:
     assert rest["elements_per_spring"] == 240
     ref = analyze(load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(H_RIM=h_rim))
     np.testing.assert_allclose(rest["stiffness_N_per_mm"], ref.stiffness_N_per_mm, rtol=1e-9)
+    assert rest["max_load_stress_MPa"] == pytest.approx(ref.max_load_stress_MPa, rel=1e-9)
     assert wheel_data(page) != pic0
-    assert med < 2000  # loose: the machine is shared; the number is printed above
+    assert med < 2000  # loose: the machine is shared; the numbers are printed above
 
 
 def test_invalid_value_shows_the_fields_message(page: Any, tmp_path: Path) -> None:
@@ -188,6 +209,91 @@ def test_invalid_value_shows_the_fields_message(page: Any, tmp_path: Path) -> No
     set_field(page, "wheel.rim_radius", "90")
     wait_idle(page, after)
     assert page.inner_text('.field[data-key="wheel.rim_radius"] .err') == ""
+
+
+def test_tread_and_via_in_the_form(page: Any, tmp_path: Path) -> None:
+    """The optional [tread]: its rows follow the shape, the plate stiffness is the
+    library's, a new shape keeps only the fields it uses; spoke.via is a table of points."""
+    open_example(page, "handtruck_fixed_tread.toml")
+    d = load_design(EXAMPLES / "handtruck_fixed_tread.toml")
+    ref = analyze(d)
+    assert ref.tread is not None
+    shown = page.evaluate("window.inwheel.last.tread.mean_plate_stiffness_N_per_mm")
+    assert shown == pytest.approx(ref.tread.mean_plate_stiffness_N_per_mm, rel=1e-9)
+    assert float(page.inner_text("#k-plate")) == pytest.approx(shown, rel=1e-4)
+    visible = page.evaluate("""Array.from(document.querySelectorAll(
+        'fieldset[data-table="tread"] .field')).filter(r => !r.hidden).map(r => r.dataset.key)""")
+    assert set(visible) == {"tread.shape", "tread.material", "tread.outer_radius",
+                            "tread.count", "tread.cord_diameter"}  # o-rings
+    # a linear tread: the o-ring fields go, radial_stiffness is required, then analysed
+    page.select_option('.field[data-key="tread.shape"] select', "linear")
+    page.wait_for_function("document.querySelector('.field[data-key=\"tread.radial_stiffness\"]"
+                           " .err').textContent.includes('required')")
+    assert page.evaluate("Object.keys(window.inwheel.design.tread).sort()") == \
+        ["outer_radius", "shape"]
+    after = drawn(page)
+    set_field(page, "tread.radial_stiffness", "300")
+    wait_idle(page, after)
+    lin = analyze(d.with_tread(shape="linear", radial_stiffness=300.0))
+    assert lin.tread is not None
+    assert page.evaluate("window.inwheel.last.tread.mean_plate_stiffness_N_per_mm") == \
+        pytest.approx(lin.tread.mean_plate_stiffness_N_per_mm, rel=1e-9)
+    # no tread: the table goes from the design
+    after = drawn(page)
+    page.uncheck('fieldset[data-table="tread"] [data-table-on]')
+    wait_idle(page, after)
+    assert page.evaluate("window.inwheel.design.tread === undefined")
+    assert page.evaluate("window.inwheel.last.tread") is None
+    # spoke.via: a point added is a row; a point the geometry refuses is the field's message
+    page.click('.field[data-key="spoke.via"] .pt-add')
+    page.wait_for_function("document.querySelector('.field[data-key=\"spoke.via\"] .err')"
+                           ".textContent.length > 0 || window.inwheel.design.spoke.via")
+    assert page.evaluate("window.inwheel.design.spoke.via") == [[0, 0]]
+    page.wait_for_function("!window.inwheel.inflight && !window.inwheel.drawing")
+    # (0, 0) is the wheel's centre, inside the hub: the geometry's message (it names no
+    # field) goes beside the field that was changed
+    assert "leaves the annulus" in page.inner_text('.field[data-key="spoke.via"] .err')
+    page.click('.field[data-key="spoke.via"] .pt-del')
+    after = drawn(page)
+    page.wait_for_function("window.inwheel.design.spoke.via === undefined")
+    wait_idle(page, after)
+    assert page.inner_text('.field[data-key="spoke.via"] .err') == ""
+
+
+def test_optimize_options_are_checked(page: Any) -> None:
+    """The optimize view: every [optimize] key and the chosen algorithm's own options,
+    checked as the CLI checks them (the message beside the field), without starting."""
+    open_example(page)
+    tab(page, "optimize")
+    page.check('#vars tr[data-var="H_RIM"] input[type=checkbox]')
+    page.select_option('#opt-form [data-o="algorithm"]', "gradient")
+    page.wait_for_function("document.querySelector('#opt-msg').textContent.includes('gradient')")
+    names = page.evaluate("Array.from(document.querySelectorAll('#opt-options-rows [data-opt]'))"
+                          ".map(e => e.dataset.opt)")
+    assert {"method", "starts", "max_evaluations", "stress", "ks_parameter"} <= set(names)
+    for key in ("budget", "wall_s", "objective", "penalty_weight", "strict_bounds", "seed"):
+        assert page.locator(f'#opt-form [data-o="{key}"]').count() == 1, key
+    page.fill('[data-opt="starts"]', "0")
+    page.dispatch_event('[data-opt="starts"]', "change")
+    row = '[data-okey="optimize.options.starts"]'
+    page.wait_for_function(f"document.querySelector('{row} .err').textContent.length > 0")
+    assert "whole number" in page.inner_text(f"{row} .err")
+    page.fill('[data-opt="starts"]', "2")
+    page.select_option('[data-opt="method"]', "SLSQP")
+    page.wait_for_function(f"document.querySelector('{row} .err').textContent === '' && "
+                           "document.querySelector('#opt-msg').textContent.includes('checked')")
+    assert page.evaluate("optimizeTable().options") == {"starts": 2, "method": "SLSQP"}
+    # a bound the geometry refuses: the variable's row
+    page.fill('#vars tr[data-var="H_RIM"] .hi', "400")
+    page.dispatch_event('#vars tr[data-var="H_RIM"] .hi', "change")
+    page.wait_for_function("document.querySelector('#var-err').textContent.includes('H_RIM')")
+    page.fill('#vars tr[data-var="H_RIM"] .hi', "3.5")
+    page.dispatch_event('#vars tr[data-var="H_RIM"] .hi', "change")
+    page.wait_for_function("document.querySelector('#var-err').textContent === '' && "
+                           "document.querySelector('#opt-msg').textContent.includes('checked')")
+    # the algorithm's options follow the algorithm
+    page.select_option('#opt-form [data-o="algorithm"]', "cmaes")
+    page.wait_for_function("document.querySelector('#opt-options-rows [data-opt=\"sigma0\"]')")
 
 
 def test_bad_upload_is_a_message(page: Any, tmp_path: Path) -> None:

@@ -43,11 +43,21 @@ def test_safe_path_refuses_a_link_out(tmp_path: Path) -> None:
 def test_form_has_every_field_with_units_and_thesis_names() -> None:
     groups = server.design_form()
     keys = {f["key"] for g in groups for f in g["fields"]}
-    for prefix in ("", "wheel", "spoke", "spoke.heights", "joints", "material", "load", "mesh",
-                   "solver"):
+    # every table of the design file is in the form (the [optimize] table has its own view)
+    assert set(dm._TABLES) == {g["table"] for g in groups}
+    for prefix in dm._TABLES:
         for k in dm._TABLES[prefix].keys:
             assert (f"{prefix}.{k}" if prefix else k) in keys
     by_key = {f["key"]: f for g in groups for f in g["fields"]}
+    # a unit (or what the number counts) beside every field
+    assert not [k for k, f in by_key.items() if not f["unit"]]
+    assert by_key["spoke.via"]["kind"] == "points"
+    tread = next(g for g in groups if g["table"] == "tread")
+    assert tread["optional"] and set(tread["needs"]) == {"layer", "o-rings", "linear"}
+    from inwheel.tread import elastomers
+
+    assert by_key["tread.material"]["choices"] == sorted(elastomers())
+    assert by_key["tread.shape"]["choices"] == ["layer", "o-rings", "linear"]
     assert by_key["spoke.offset"]["aliases"] == ["M_V"]
     assert by_key["spoke.offset"]["unit"] == "mm"
     assert by_key["spoke.heights.rim"]["kind"] == "height"
@@ -72,6 +82,94 @@ def test_analysis_payload_is_the_librarys() -> None:
     assert rec["spring_mass_g"] == pytest.approx(
         spring_volume(d) * d.material.density * 1e-6, rel=1e-9)
     json.loads(server.json_response(rec).body)
+
+
+def test_quick_analysis_leaves_the_curve_and_torsion_pending() -> None:
+    """A dragged slider's analysis: the load angles exactly as the full one (same mesh), the
+    force–travel curve, the stress at the maximum load and the torsion left out (None) and
+    listed as pending; the outlines the page has are not sent again."""
+    d = load_design(EXAMPLES / "handtruck_fixed.toml")
+    full = server.analysis_payload(d, 50)
+    quick = server.analysis_payload(d, 50, quick=True)
+    assert full["pending"] == [] and set(quick["pending"]) == set(server.QUICK_PENDING)
+    for k in ("stiffness_N_per_mm", "max_stress_by_angle_MPa", "travel_mm", "cross_travel_mm"):
+        np.testing.assert_allclose(quick[k], full[k], rtol=1e-12)
+    assert quick["max_stress_MPa"] == pytest.approx(full["max_stress_MPa"], rel=1e-12)
+    assert quick["picture"]["stress_MPa"] == full["picture"]["stress_MPa"]
+    assert quick["force_travel"] is None and quick["max_load_stress_MPa"] is None
+    assert quick["torsional_stiffness_N_mm_per_rad"] is None and quick["warnings"] is None
+    assert full["torsional_stiffness_N_mm_per_rad"]["ccw"] > 0
+    assert len(full["force_travel"]["force_N"]) == 13  # the curve: 12 load steps from zero
+    key = full["picture"]["outlines_key"]
+    again = server.analysis_payload(d, 50, quick=True, have_outlines=key)
+    assert again["picture"]["outlines"] is None and again["picture"]["outlines_key"] == key
+    moved = server.analysis_payload(d.with_changes(H_RIM=3.0), 50, have_outlines=key)
+    assert moved["picture"]["outlines"] and moved["picture"]["outlines_key"] != key
+    # smaller than the full answer with outlines (the quick one a slider drag gets)
+    assert len(server.json_response(again).body) < 0.6 * len(server.json_response(full).body)
+
+
+def test_tread_analysis_is_the_librarys() -> None:
+    d = load_design(EXAMPLES / "handtruck_fixed_tread.toml")
+    rec = server.analysis_payload(d)
+    ref = analyze(d)
+    assert ref.tread is not None
+    assert rec["tread"]["mean_plate_stiffness_N_per_mm"] == pytest.approx(
+        ref.tread.mean_plate_stiffness_N_per_mm, rel=1e-12)
+
+
+def _accepted_options(name: str) -> set[str]:
+    """The option names algorithm ``name`` accepts, from its own refusal of an unknown one."""
+    from inwheel.optimize.algorithm import make_algorithm
+
+    with pytest.raises(InputError) as exc:
+        make_algorithm(name, 2, np.full(2, 0.5), 1, {"no_such_option": 1})
+    assert exc.value.field == "optimize.options.no_such_option"
+    return set(str(exc.value).split("known: ")[1].split(", "))
+
+
+def test_algorithm_options_are_the_algorithms() -> None:
+    from inwheel.optimize.algorithm import REGISTRY, make_algorithm
+
+    table = server.algorithm_options()
+    assert set(table) == set(REGISTRY)
+    for name, opts in table.items():
+        assert {o["name"] for o in opts} == _accepted_options(name), name
+        # the defaults shown are values the algorithm takes (given explicitly)
+        given: dict[str, object] = {}
+        for o in opts:
+            if o["kind"] == "int" and o["default"].isdigit():
+                given[o["name"]] = int(o["default"])
+            elif o["kind"] in ("float", "str"):
+                given[o["name"]] = float(o["default"])
+            elif o["kind"] == "choice":
+                assert o["default"] in o["choices"]
+                given[o["name"]] = o["default"]
+            elif o["kind"] == "list":
+                given[o["name"]] = json.loads(o["default"])
+            elif o["kind"] == "bool":
+                given[o["name"]] = o["default"] == "true"
+        make_algorithm(name, 2, np.full(2, 0.5), 1, given).close()
+
+
+def test_check_optimize_names_the_field(tmp_path: Path) -> None:
+    d = load_design(EXAMPLES / "handtruck_fixed.toml")
+    opt = {"algorithm": "gradient", "budget": 10, "variables": {"H_RIM": [2.0, 3.5]}}
+    ok = server.check_optimize(tmp_path, d.with_changes(optimize=opt), 1)
+    assert ok["ok"] and ok["algorithm"] == "gradient" and ok["variables"] == ["H_RIM"]
+    bad = [({**opt, "options": {"method": "newton"}}, 1, "optimize.options.method"),
+           ({**opt, "options": {"starts": 0}}, 1, "optimize.options.starts"),
+           ({**opt, "options": {"popsize": 8}}, 1, "optimize.options.popsize"),
+           ({**opt, "variables": {"M_V": [30.0, 150.0]}}, 1, "optimize.variables.M_V"),
+           (opt, 99, "workers")]
+    for o, workers, field in bad:
+        with pytest.raises(InputError) as exc:
+            server.check_optimize(tmp_path, d.with_changes(optimize=o), workers)
+        assert exc.value.field == field, (o, str(exc.value))
+    with pytest.raises(InputError) as exc:
+        d.with_changes(optimize={**opt, "budget": 0})
+    assert exc.value.field == "optimize.budget"
+    assert list(tmp_path.iterdir()) == []  # a check writes nothing
 
 
 def test_json_response_has_no_nan() -> None:

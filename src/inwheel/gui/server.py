@@ -15,6 +15,7 @@ read from a fixed list found at start (the page names them, never a path).
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import logging
 import math
@@ -77,6 +78,25 @@ def safe_path(root: Path, name: Any, suffixes: tuple[str, ...], field: str = "na
 
 # ------------------------------------------------------------------------------------------
 # the design form, from the schema
+#: what the page writes after a field whose schema entry has no unit (a count, a ratio, a
+#: name): every field shows what its number is. Keys: dotted design fields and optimize keys.
+PLAIN_UNITS = {
+    "wheel.n_spokes": "springs", "spoke.length_fraction": "of the hub→rim chord",
+    "spoke.extra_fraction": "of the chord", "spoke.tangent_scale": "× chord length",
+    "load.angles": "angles", "mesh.elements": "per spring", "mesh.shear": "on/off",
+    "mesh.width": "choice", "mesh.curved_stress": "on/off", "solver.steps": "load steps",
+    "solver.max_iterations": "per step", "solver.tolerance": "relative residual",
+    "solver.max_cuts": "step halvings", "material.name": "library", "material.nu": "ratio",
+    "tread.shape": "choice", "tread.material": "library", "tread.count": "rings",
+    "optimize.algorithm": "choice", "optimize.seed": "integer",
+    "optimize.target_cost": "cost units", "optimize.stop_when_reached": "on/off",
+    "optimize.objective": "choice", "optimize.C": "(N/mm)²", "optimize.angles": "angles",
+    "optimize.elements": "per spring", "optimize.stiffness_tolerance": "of K_D",
+    "optimize.penalty": "cost units", "optimize.penalty_weight": "ρ", "optimize.strict_bounds":
+    "on/off", "name": "text", "description": "text",
+}
+
+
 def _entry_json(e: Any, prefix: str) -> dict[str, Any]:
     from inwheel.design import ALIASES
 
@@ -88,33 +108,54 @@ def _entry_json(e: Any, prefix: str) -> dict[str, Any]:
         t = str(e.typ)
         kind = "bool" if e.typ is bool else "str" if e.typ is str or t == "str | None" \
             else "list"
-    return {"key": key, "name": e.key, "kind": kind, "unit": spec.unit,
+    unit = spec.unit or PLAIN_UNITS.get(key) or ("choice" if kind == "choice" else "")
+    return {"key": key, "name": e.key, "kind": kind, "unit": unit,
             "range": spec.range_text(), "lower": spec.lower, "upper": spec.upper,
             "lower_open": spec.gt is not None, "upper_open": spec.lt is not None,
             "aliases": aliases, "choices": list(e.allowed), "optional": e.optional,
             "required": e.required}
 
 
+#: the tables of the form, in the order of a design file (``[tread]`` is optional: the page
+#: adds or removes it)
+FORM_TABLES = ("", "wheel", "spoke", "spoke.heights", "joints", "material", "load", "mesh",
+               "solver", "tread")
+
+
 def design_form() -> list[dict[str, Any]]:
     """The design file's tables in file order, each with its fields (key, kind, unit,
-    range, thesis names, choices): the page builds the form from this."""
+    range, thesis names, choices): the page builds the form from this. ``spoke.via`` is a
+    list of points (kind ``points``); ``[tread]`` names the fields each shape needs."""
     from inwheel import design as dm
+    from inwheel import tread as tr
     from inwheel.materials import library
 
     groups = []
-    for prefix in ("", "wheel", "spoke", "spoke.heights", "joints", "material", "load",
-                   "mesh", "solver"):
+    for prefix in FORM_TABLES:
         t = dm._TABLES[prefix]
         fields = [_entry_json(e, prefix) for e in t.entries]
+        group: dict[str, Any] = {"table": prefix, "title": prefix or "design", "fields": fields}
         if prefix == "spoke.heights":
             for f in fields:  # a number, a tie to another station, or empty (linear middle)
                 f["kind"] = "height"
+        if prefix == "spoke":
+            for f in fields:
+                if f["name"] == "via":  # interior keypoints (x, y) mm, rim → hub
+                    f["kind"] = "points"
         if prefix == "material":
             fields[0]["kind"] = "choice"
             fields[0]["choices"] = sorted(library())
             for f in fields[1:]:
                 f["optional"] = True
-        groups.append({"table": prefix, "title": prefix or "design", "fields": fields})
+        if prefix == "tread":
+            by = {f["name"]: f for f in fields}
+            by["material"]["kind"] = "choice"
+            by["material"]["choices"] = sorted(tr.elastomers())
+            by["material"]["optional"] = True
+            group["optional"] = True
+            group["needs"] = {k: list(v) for k, v in tr.NEEDS.items()}
+            group["optional_fields"] = list(tr.OPTIONAL)
+        groups.append(group)
     return groups
 
 
@@ -161,16 +202,26 @@ def _floats(a: Any) -> list[float]:
     return [float(v) for v in np.asarray(a, dtype=float).ravel()]
 
 
-def _pts(a: Any) -> list[list[float]]:
+def _pts(a: Any, decimals: int = 4) -> list[list[float]]:
     """(n, 2) points to 1e-4 mm (what a picture needs; keeps the JSON small)."""
-    out: list[list[float]] = np.round(np.asarray(a, dtype=float), 4).tolist()
+    out: list[list[float]] = np.round(np.asarray(a, dtype=float), decimals).tolist()
     return out
 
 
-def wheel_picture(resp: Any, geom: Any) -> dict[str, Any]:
+def _key(*arrays: Any) -> str:
+    """A short digest of arrays' bytes: the page keeps what it has drawn by this key."""
+    h = hashlib.blake2b(digest_size=8)
+    for a in arrays:
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def wheel_picture(resp: Any, geom: Any, have_outlines: str | None = None) -> dict[str, Any]:
     """The numbers the page draws: the undeformed outlines and bodies, the deformed
     centrelines with the stress at each station (first load angle), the displaced hub and
-    the peak's place (all from the response and the geometry; mm, MPa)."""
+    the peak's place (all from the response and the geometry; mm, MPa). Points to 1e-3 mm
+    and stresses to 1e-3 MPa (a pixel of the picture is ~0.2 mm). The outlines are left
+    out (``outlines`` None) when ``have_outlines`` is their key: the page has them."""
     a = math.radians(resp.load_direction_deg + float(resp.angles_deg[0]))
     t, c = float(resp.travel_mm[0]), float(resp.cross_travel_mm[0])
     ux, uy = t * math.cos(a) - c * math.sin(a), t * math.sin(a) + c * math.cos(a)
@@ -180,13 +231,16 @@ def wheel_picture(resp: Any, geom: Any) -> dict[str, Any]:
     j_peak = int(np.argmax(sig[k_peak]))
     deformed = np.asarray(resp.deformed_mm)
     peak_xy = deformed[k_peak, min(j_peak, deformed.shape[1] - 1)]
+    outlines = [np.round(np.asarray(p, dtype=float), 3) for p in geom.outlines(60)]
+    key = _key(*outlines)
     return {
-        "outlines": [_pts(p) for p in geom.outlines(60)],
+        "outlines": None if key == have_outlines else [p.tolist() for p in outlines],
+        "outlines_key": key,
         "hub_radius": geom.hub_radius, "rim_radius": geom.rim_radius,
         "hub_body_radius": geom.hub_body_radius, "rim_body_radius": geom.rim_body_radius,
-        "deformed": [_pts(p) for p in deformed],
-        "stress_MPa": np.round(sig, 4).tolist(),
-        "s_mm": _floats(s),
+        "deformed": [_pts(p, 3) for p in deformed],
+        "stress_MPa": np.round(sig, 3).tolist(),
+        "s_mm": np.round(s, 4).tolist(),
         "hub_center_mm": [ux, uy],
         "load_angle_deg": resp.load_direction_deg + float(resp.angles_deg[0]),
         "peak_first_angle": {"spoke": k_peak, "s_mm": float(s[j_peak]),
@@ -194,9 +248,20 @@ def wheel_picture(resp: Any, geom: Any) -> dict[str, Any]:
     }
 
 
-def analysis_payload(d: Any, elements: int | None = None) -> dict[str, Any]:
+#: what a quick analysis (a slider being dragged) does not compute: the force–travel curve
+#: to the maximum load (and what follows from it) and the torsion solves. The page shows
+#: these as pending and fills them from the full analysis that follows.
+QUICK_PENDING = ("force_travel", "max_load_stress_MPa", "torsional_stiffness_N_mm_per_rad",
+                 "warnings", "tread.curve_plate_travel_mm")
+
+
+def analysis_payload(d: Any, elements: int | None = None, *, quick: bool = False,
+                     have_outlines: str | None = None) -> dict[str, Any]:
     """Analyse ``d`` with the beam solver (at ``elements`` per spring if given, else the
-    design's mesh) and return the response's JSON record plus the picture's numbers."""
+    design's mesh) and return the response's JSON record plus the picture's numbers.
+    ``quick``: the load angles only (``solve(curve=False, torsion=False)``, the library's
+    own switches); the keys of :data:`QUICK_PENDING` are then None and listed under
+    ``pending``. ``have_outlines``: the key of the outlines the page has (not sent again)."""
     from inwheel.response import max_load
     from inwheel.solvers import get_solver
 
@@ -206,9 +271,19 @@ def analysis_payload(d: Any, elements: int | None = None) -> dict[str, Any]:
     max_load(d)  # the load against its maximum, as analyze checks it
     solver = get_solver("beam")
     prepared = solver.prepare(d)
-    resp = solver.solve(prepared)
-    rec = resp.to_json()
-    rec["picture"] = wheel_picture(resp, prepared.geometry)
+    resp = solver.solve(prepared, curve=not quick, torsion=not quick)
+    rec: dict[str, Any] = resp.to_json()
+    rec["pending"] = []
+    if quick:
+        for k in QUICK_PENDING:
+            top, _, sub = k.partition(".")
+            table = rec.get(top)
+            if not sub:
+                rec[top] = None
+            elif isinstance(table, dict):
+                table[sub] = None
+        rec["pending"] = list(QUICK_PENDING)
+    rec["picture"] = wheel_picture(resp, prepared.geometry, have_outlines)
     rec["spring_mass_g"] = _mass_g(d, prepared.geometry)
     rec["server_ms"] = 1e3 * (time.perf_counter() - t0)
     return rec
@@ -270,18 +345,13 @@ class Runs:
 
     def start(self, design: Any, run_name: Any, workers: int) -> dict[str, Any]:
         from inwheel.design import save_design
-        from inwheel.optimize.problem import problem_from_design
-        from inwheel.optimize.runners import check_algorithm
 
         path = safe_path(self.root, run_name, (".db",), "run")
         if path.exists():
             raise InputError(f"{path.name} exists; resume it, or choose another run name "
                              "(nothing was overwritten)", "run")
-        if not 1 <= workers <= max(1, os.cpu_count() or 1):
-            raise InputError(f"must be between 1 and {max(1, os.cpu_count() or 1)}, got "
-                             f"{workers}", "workers")
         # every check the CLI makes, here, so that a mistake is a message beside the form
-        check_algorithm(problem_from_design(design, check_bounds=True))
+        check_optimize(self.root, design, workers)
         toml_path = path.with_suffix(".toml")
         save_design(design, toml_path)
         self._spawn(path, ["optimize", toml_path.name, "--out", path.name, "--workers",
@@ -608,11 +678,9 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
                 "max_upload_bytes": MAX_UPLOAD_BYTES, "workers_max": os.cpu_count() or 1}
 
     async def form(request: Request) -> Any:
-        from inwheel.optimize_spec import OPTIMIZE
-
         return {"groups": design_form(),
-                "optimize": [_entry_json(e, "optimize") for e in OPTIMIZE.entries
-                             if e.attr not in ("variables", "ties", "options")],
+                "optimize": _optimize_form(),
+                "algorithm_options": algorithm_options(),
                 "variables": _variable_names()}
 
     async def files(request: Request) -> Any:
@@ -649,10 +717,25 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
         return {**design_payload(d), "file": None}
 
     async def analyze(request: Request) -> Any:
+        t0 = time.perf_counter()
         body = await read_json(request)
         d = design_of(body)
         live = bool(body.get("live"))
-        return await run_in_threadpool(analysis_payload, d, LIVE_ELEMENTS if live else None)
+        have = body.get("have_outlines")
+        quick = live and bool(body.get("quick"))
+
+        def run() -> dict[str, Any]:
+            return analysis_payload(d, LIVE_ELEMENTS if live else None, quick=quick,
+                                    have_outlines=have if isinstance(have, str) else None)
+
+        # a dragged slider's solve (~20 ms) runs on the event loop itself: handing it to a
+        # worker thread and back cost a few ms more per request on a loaded 2-core machine
+        rec = run() if quick else await run_in_threadpool(run)
+        resp = json_response(rec)
+        # the server's share of the round trip, for the page's latency split
+        resp.headers["Server-Timing"] = (f"solve;dur={rec['server_ms']:.2f}, "
+                                         f"total;dur={1e3 * (time.perf_counter() - t0):.2f}")
+        return resp
 
     async def export(request: Request) -> Response:
         fmt = request.path_params["fmt"]
@@ -685,6 +768,16 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
             raise InputError("give the [optimize] table", "optimize")
         d = d.with_changes(optimize=dict(opt))
         return await run_in_threadpool(runs.start, d, body.get("run"),
+                                       _whole(body.get("workers", 1), "workers"))
+
+    async def opt_check(request: Request) -> Any:
+        body = await read_json(request)
+        d = design_of(body)
+        opt = body.get("optimize")
+        if not isinstance(opt, Mapping):
+            raise InputError("give the [optimize] table", "optimize")
+        d = d.with_changes(optimize=dict(opt))
+        return await run_in_threadpool(check_optimize, root, d,
                                        _whole(body.get("workers", 1), "workers"))
 
     async def opt_resume(request: Request) -> Any:
@@ -772,6 +865,7 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
         Route("/api/export/{fmt}", api(export), methods=["POST"]),
         Route("/api/save", api(save), methods=["POST"]),
         Route("/api/optimize/start", api(opt_start), methods=["POST"]),
+        Route("/api/optimize/check", api(opt_check), methods=["POST"]),
         Route("/api/optimize/resume", api(opt_resume), methods=["POST"]),
         Route("/api/optimize/stop", api(opt_stop), methods=["POST"]),
         Route("/api/runs/{name}", api(run_status)),
@@ -798,6 +892,104 @@ def _whole(v: Any, field: str) -> int:
     if not math.isfinite(f) or f != int(f) or f < 1:
         raise InputError(f"must be a whole number of at least 1, got {v!r}", field)
     return int(f)
+
+
+#: what an ``[optimize]`` key left out takes (docs/optimize.md), where that is not a value
+OPTIMIZE_FROM = {"wall_s": "none", "target_cost": "none", "C": "n_angles·K_D²",
+                 "target_stiffness": "load.target_stiffness",
+                 "design_stress": "load.design_stress", "angles": "load.angles",
+                 "elements": "mesh.elements", "penalty": "by the objective"}
+
+
+def _optimize_form() -> list[dict[str, Any]]:
+    """The ``[optimize]`` keys (not the variables, ties and options, which the page edits
+    apart), with what each takes when left out."""
+    from inwheel.optimize_spec import OPTIMIZE, OptimizeSpec
+
+    out = []
+    for e in OPTIMIZE.entries:
+        if e.attr in ("variables", "ties", "options"):
+            continue
+        f = _entry_json(e, "optimize")
+        if f["kind"] in ("float", "int"):
+            d = OptimizeSpec.__dataclass_fields__[e.attr].default
+            f["default"] = OPTIMIZE_FROM.get(e.key, "" if d is None else f"{d:g}")
+        out.append(f)
+    return out
+
+
+def algorithm_options() -> dict[str, list[dict[str, Any]]]:
+    """The options of each algorithm (``[optimize.options]``) for the page: name, kind,
+    the default the algorithm takes when the option is left out (as docs/optimize.md gives
+    it), the choices of a choice and a one-line help. The values are checked by the
+    algorithm itself (:func:`~inwheel.optimize.runners.check_algorithm`) when the page asks;
+    a test keeps these names equal to the names each algorithm accepts."""
+    from inwheel.optimize.de import INITS, STRATEGIES
+    from inwheel.optimize.gradient import KS_PARAMETER, METHODS
+
+    def o(name: str, kind: str, default: str, help_: str, unit: str = "",
+          choices: tuple[str, ...] = ()) -> dict[str, Any]:
+        return {"name": name, "kind": kind, "default": default, "help": help_, "unit": unit,
+                "choices": list(choices), "key": f"optimize.options.{name}"}
+
+    return {
+        "cmaes": [
+            o("sigma0", "float", "0.25", "initial step size", "of the unit box"),
+            o("popsize", "int", "4 + 3 ln n", "population per generation", "points"),
+            o("restarts", "int", "9", "IPOP restarts (population doubled each)", "restarts"),
+            o("tolfun", "float", "1e-9", "stop: cost change below", "cost units"),
+            o("tolx", "float", "1e-7", "stop: step below", "of the unit box")],
+        "de": [
+            o("popsize", "int", "15", "points per generation, times n", "× n points"),
+            o("strategy", "choice", "best1bin", "scipy's mutation strategy", "choice",
+              STRATEGIES),
+            o("mutation", "list", "[0.5, 1.0]", "F in [0, 2), or [min, max] (dither)",
+              "factor"),
+            o("recombination", "float", "0.7", "crossover probability", "probability"),
+            o("tol", "float", "0.01", "relative convergence tolerance", "relative"),
+            o("atol", "float", "0", "absolute convergence tolerance", "cost units"),
+            o("init", "choice", "latinhypercube", "initial population", "choice", INITS)],
+        "anneal": [
+            o("ratio_scale", "float", "1e-5", "ASA Temperature_Ratio_Scale", "ratio"),
+            o("anneal_scale", "float", "100", "ASA Temperature_Anneal_Scale", "ratio"),
+            o("cost_scale_ratio", "float", "1", "ASA Cost_Parameter_Scale_Ratio", "ratio"),
+            o("samples", "int", "5", "cost samples for the acceptance temperature", "points"),
+            o("reanneal_every", "int", "100", "reanneal after this many accepted states",
+              "states"),
+            o("delta_x", "float", "1e-3", "finite-difference step of the reannealing",
+              "of the unit box"),
+            o("reanneal", "bool", "true", "reanneal by the cost's sensitivities", "on/off"),
+            o("t_min", "float", "1e-18", "restart when every temperature is below", "ratio")],
+        "gradient": [
+            o("method", "choice", "auto", "auto: least_squares for the thesis cost, SLSQP "
+              "for the constrained forms", "choice", METHODS),
+            o("starts", "int", "4", "the start design, then Sobol points", "starts"),
+            o("max_evaluations", "int", "60", "per start", "evaluations"),
+            o("tolerance", "float", "1e-10", "scipy's ftol/xtol/gtol", "relative"),
+            o("stress", "choice", "ks", "the peak-stress model: KS aggregate or the maximum",
+              "choice", ("ks", "max")),
+            o("ks_parameter", "float", f"{KS_PARAMETER:g}", "r of the KS aggregate", "1/MPa·MPa"),
+            o("least_squares_method", "choice", "trf", "scipy's least_squares method",
+              "choice", ("trf", "dogbox")),
+            o("x_scale", "str", "1", "scipy's x_scale: a number or jac", "number or jac")],
+    }
+
+
+def check_optimize(root: Path, design: Any, workers: int) -> dict[str, Any]:
+    """Every check ``inwheel optimize`` makes before it starts, without starting: the
+    ``[optimize]`` table (read with the design), the variables and their bounds against the
+    geometry, the algorithm's options (it is built once and discarded), the workers."""
+    from inwheel.optimize.problem import check_problem_bounds, problem_from_design
+    from inwheel.optimize.runners import check_algorithm
+
+    most = max(1, os.cpu_count() or 1)
+    if not 1 <= workers <= most:
+        raise InputError(f"must be between 1 and {most}, got {workers}", "workers")
+    prob = problem_from_design(design, check_bounds=False)
+    warnings = check_problem_bounds(prob, strict=design.optimize.strict_bounds)
+    check_algorithm(prob)
+    return {"ok": True, "algorithm": prob.algorithm,
+            "variables": [v.name for v in prob.variables], "warnings": warnings}
 
 
 def _variable_names() -> list[dict[str, str]]:

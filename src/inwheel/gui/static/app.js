@@ -6,7 +6,7 @@ const $ = (s, el = document) => el.querySelector(s);
 const $$ = (s, el = document) => Array.from(el.querySelectorAll(s));
 const S = {
   form: null, info: null, design: null, optimize: null, file: null,
-  last: null, seq: 0, inflight: false, pending: null, drawnSeq: 0,
+  last: null, seq: 0, inflight: null, pending: null, drawnSeq: 0, drawing: false, toDraw: null,
   latencies: [], timings: [], run: null, poll: null, spring: null,
 };
 window.inwheel = S;  // for the browser tests: latencies, the last analysis
@@ -72,10 +72,29 @@ function buildForm() {
   form.innerHTML = "";
   for (const g of S.form.groups) {
     const fs = document.createElement("fieldset");
-    fs.innerHTML = `<legend>[${g.title}]</legend>`;
+    fs.dataset.table = g.table;
+    fs.innerHTML = g.optional
+      ? `<legend><label><input type="checkbox" data-table-on="${g.table}"> [${g.title}]</label> <span class="hint">(optional)</span></legend>`
+      : `<legend>[${g.title}]</legend>`;
     for (const f of g.fields) fs.appendChild(fieldRow(f));
     form.appendChild(fs);
+    if (g.optional) $("[data-table-on]", fs).addEventListener("change", e => {
+      if (e.target.checked) setPath(S.design, g.table, {shape: "layer"});
+      else setPath(S.design, g.table, undefined);
+      fillForm(); requestAnalysis("rest");
+    });
   }
+}
+function treadGroup() { return S.form.groups.find(g => g.table === "tread"); }
+function treadShow() {
+  // the [tread] rows the chosen shape uses (the others are hidden: a field of another shape
+  // is an error in a design file)
+  const g = treadGroup(), fs = $('fieldset[data-table="tread"]');
+  if (!g || !fs) return;
+  const t = S.design && S.design.tread;
+  $("[data-table-on]", fs).checked = !!t;
+  const used = t ? new Set([...g.needs[t.shape || "layer"], ...g.optional_fields, "shape"]) : new Set();
+  for (const f of g.fields) $(`.field[data-key="${f.key}"]`, fs).hidden = !used.has(f.name);
 }
 
 function fieldRow(f) {
@@ -89,6 +108,8 @@ function fieldRow(f) {
     input = `<select data-k="${f.key}">${f.optional ? '<option value=""></option>' : ""}${f.choices.map(c => `<option>${c}</option>`).join("")}</select>`;
   } else if (f.kind === "bool") {
     input = `<input type="checkbox" data-k="${f.key}">`;
+  } else if (f.kind === "points") {
+    input = `<input type="hidden" data-k="${f.key}"><table class="grid points"></table><button type="button" class="pt-add">add point</button>`;
   } else if (f.kind === "float" || f.kind === "int" || f.kind === "height") {
     const step = f.kind === "int" ? 1 : "any";
     input = `<input type="${f.kind === "height" ? "text" : "number"}" step="${step}" data-k="${f.key}"${rng}>` +
@@ -100,6 +121,10 @@ function fieldRow(f) {
     `<span class="inputs">${input}<span class="unit">${f.unit || ""}</span></span>` +
     `<span class="err"></span>`;
   const main = $("[data-k]", row);
+  if (f.kind === "points") {
+    $(".pt-add", row).onclick = () => { const pts = readPoints(row); const a = pts[pts.length - 1] || [0, 0]; pts.push([a[0], a[1]]); drawPoints(row, pts); onField(f, main, false, performance.now()); };
+    return row;
+  }
   main.addEventListener(main.tagName === "SELECT" || main.type === "checkbox" ? "change" : "change",
     () => onField(f, main, false, performance.now()));
   if (main.type === "text" || main.type === "number")
@@ -118,6 +143,11 @@ function fieldRow(f) {
 function readField(f, el) {
   // the value of one input as the file holds it; throws a message for what is not a value
   if (f.kind === "bool") return el.checked;
+  if (f.kind === "points") {
+    const pts = readPoints(el.closest(".field"));
+    for (const p of pts) if (!p.every(isFinite)) throw "every point needs x and y (mm), numbers";
+    return pts.length ? pts : undefined;
+  }
   const t = el.value.trim();
   if (t === "") {
     if (f.required) throw "is required" + (f.range ? ` (${f.range})` : "");
@@ -140,12 +170,28 @@ function fillForm() {
     let v = getPath(S.design, f.key);
     if (f.key.startsWith("material.") && f.key !== "material.name" && v === undefined) v = "";
     if (f.kind === "bool") el.checked = !!v;
+    else if (f.kind === "points") drawPoints(row, v || []);
     else if (f.kind === "list") el.value = v === undefined ? "" : JSON.stringify(v);
     else el.value = v === undefined || v === null ? "" : v;
     const slider = $("[data-slider]", row);
     if (slider) setSliderRange(f, slider, typeof v === "number" ? v : Number(el.value));
     fieldError(f.key, "");
   }
+  treadShow();
+}
+
+// spoke.via: interior keypoints (x, y) mm, rim → hub, a row each
+function readPoints(row) {
+  return $$("tr[data-i]", row).map(tr => $$("input", tr).map(i => i.value.trim() === "" ? NaN : Number(i.value)));
+}
+function drawPoints(row, pts) {
+  const f = S.form.groups.flatMap(g => g.fields).find(x => x.key === row.dataset.key);
+  const tb = $("table.points", row);
+  tb.innerHTML = (pts.length ? "<tr><th>#</th><th>x (mm)</th><th>y (mm)</th><th></th></tr>" : "<tr><td class='hint'>none (the dominating point from offset and length_fraction)</td></tr>") +
+    pts.map((p, i) => `<tr data-i="${i}"><td>${i}</td><td><input value="${p[0]}"></td><td><input value="${p[1]}"></td><td><button type="button" class="pt-del">×</button></td></tr>`).join("");
+  const main = $("[data-k]", row);
+  $$("input", tb).forEach(el => el.addEventListener("change", () => onField(f, main, false, performance.now())));
+  $$(".pt-del", tb).forEach((b, i) => b.onclick = () => { const q = readPoints(row); q.splice(i, 1); drawPoints(row, q); onField(f, main, false, performance.now()); });
 }
 
 function setSliderRange(f, slider, v) {
@@ -170,44 +216,86 @@ function clearErrors() { $$(".field.invalid").forEach(r => { r.classList.remove(
 function onField(f, el, live, t0) {
   let v;
   try { v = readField(f, el); } catch (m) { fieldError(f.key, m); return; }
+  if (f.key.startsWith("tread.") && !S.design.tread) S.design.tread = {};
   setPath(S.design, f.key, v);
-  requestAnalysis(live, t0);
+  if (f.key === "tread.shape") {  // a new shape keeps only the fields it uses (as the file reader does)
+    const g = treadGroup(), used = new Set([...g.needs[v || "layer"], ...g.optional_fields, "shape"]);
+    for (const k of Object.keys(S.design.tread)) if (!used.has(k)) delete S.design.tread[k];
+    fillForm();
+  }
+  requestAnalysis(live ? "live" : "rest", t0, f.key);
 }
 
 // ---------------------------------------------------------------------------------------
-// analysis: latest wins (one request in flight; the newest waiting one follows it)
-function requestAnalysis(live, t0) {
-  const req = {seq: ++S.seq, live: !!live, t0: t0 || performance.now(),
+// analysis. Three kinds of request:
+//   live: a slider moves — the live mesh, the load angles only (the force–travel curve and
+//         the torsion solves are shown as pending);
+//   fill: the slider has stood still FILL_MS — the same mesh, everything (fills the pending);
+//   rest: a value entered or a slider released — the design's own mesh, everything.
+// Latest wins: one request in flight; of those made meanwhile only the newest is sent next
+// (a fill in flight is abandoned for a newer request). The next request goes out before the
+// answer just received is drawn, so the server solves while the browser draws.
+const FILL_MS = 300;
+function requestAnalysis(kind, t0, field) {
+  clearTimeout(S.fillTimer);
+  if (field) S.lastField = field;
+  const req = {seq: ++S.seq, kind, live: kind !== "rest", t0: t0 || performance.now(), field: field || (kind === "fill" && S.lastField) || null,
                design: JSON.parse(JSON.stringify(S.design))};
-  if (S.inflight) { S.pending = req; return; }
+  if (S.inflight) {
+    if (S.inflight.kind !== "fill") { S.pending = req; return; }
+    S.inflight.aborted = true; S.inflight.ctrl.abort();  // stale: its numbers are not wanted
+  }
   sendAnalysis(req);
 }
 
 async function sendAnalysis(req) {
-  S.inflight = true;
-  $("#status").textContent = req.live ? "analysing (live mesh)…" : "analysing…";
+  S.inflight = req;
+  req.ctrl = new AbortController();
   let r;
   const tSend = performance.now();
-  try { r = await api("/api/analyze", {design: req.design, live: req.live}); }
-  catch (e) { r = {error: "the server did not answer (" + e + ")"}; }
-  S.inflight = false;
+  try {
+    const resp = await fetch("/api/analyze", {method: "POST", headers: {"Content-Type": "application/json"}, signal: req.ctrl.signal,
+      body: JSON.stringify({design: req.design, live: req.live, quick: req.kind === "live", have_outlines: S.outlinesKey || null})});
+    r = await resp.json();
+    const st = /total;dur=([0-9.]+)/.exec(resp.headers.get("Server-Timing") || "");
+    req.handler_ms = st ? Number(st[1]) : null;
+  } catch (e) { r = {error: "the server did not answer (" + e + ")"}; }
+  if (req.aborted) return;  // a newer request took its place
+  S.inflight = null;
   req.fetch_ms = performance.now() - tSend;
   req.wait_ms = tSend - req.t0;
   const next = S.pending; S.pending = null;
+  if (next) sendAnalysis(next);
   if (r.error) {
+    S.errorSeq = req.seq;
     clearErrors();
     const text = r.field && r.error.startsWith(r.field + ": ") ? r.error.slice(r.field.length + 2) : r.error;
-    if (!(r.field && fieldError(r.field, text))) banner(r.error, true);
-    else banner("");
+    // a message that names no field (the geometry as a whole) goes beside the field just changed
+    if (r.field ? fieldError(r.field, text) : req.field && fieldError(req.field, text)) banner("");
+    else banner(r.error, true);
     $("#status").textContent = "last valid picture kept";
     $("#status").className = "msg err";
-  } else if (!next || next.seq > req.seq) {
-    clearErrors(); banner("");
-    S.last = r; S.lastDesign = req.design;
-    await drawAnalysis(r, req);
-  }
-  if (next) sendAnalysis(next);
+    S.drawnSeq = Math.max(S.drawnSeq, req.seq);
+  } else queueDraw(r, req);
 }
+
+// drawing: one at a time, the newest answer first (an older one still waiting is dropped)
+function queueDraw(r, req) {
+  if (!S.toDraw || S.toDraw.req.seq < req.seq) S.toDraw = {r, req};
+  if (!S.drawing) drawLoop();
+}
+async function drawLoop() {
+  S.drawing = true;
+  try {
+    while (S.toDraw) {
+      const {r, req} = S.toDraw;
+      S.toDraw = null;
+      if (req.seq < S.drawnSeq) continue;
+      await drawAnalysis(r, req);
+    }
+  } finally { S.drawing = false; }
+}
+const paint = () => new Promise(res => requestAnimationFrame(() => setTimeout(res, 0)));
 
 const TURBO = "Jet";
 const NBANDS = 16;
@@ -221,6 +309,24 @@ function jet(t) {
   return "rgb(128,0,0)";
 }
 
+// the colour scale's top: max(peak, S_D) rounded up to a step of a 1-2-…-9 ladder, so that
+// it stays put while a slider moves (and the picture can be updated without a full redraw)
+const LADDER = [1, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.8, 2, 2.2, 2.5, 2.8, 3, 3.5, 4, 4.5, 5, 6, 7, 8, 9, 10];
+function niceCeil(v) {
+  if (!(v > 0)) return 1;
+  const e = Math.pow(10, Math.floor(Math.log10(v)));
+  for (const m of LADDER) if (m * e >= v * (1 - 1e-12)) return m * e;
+  return 10 * e;
+}
+function stressScale(pic, design_stress) {
+  let vmax = design_stress || 0;
+  pic.stress_MPa.forEach(row => row.forEach(v => { if (v > vmax) vmax = v; }));
+  return niceCeil(vmax);
+}
+
+// the wheel's traces; each has a "sig" where its data follows from a few numbers (the
+// bodies' circles, the undeformed outlines, the colour bar): a trace whose sig is unchanged
+// is not sent to Plotly again
 function wheelTraces(pic, design_stress, opts = {}) {
   const circle = (r, cx = 0, cy = 0) => {
     const x = [], y = [];
@@ -233,20 +339,18 @@ function wheelTraces(pic, design_stress, opts = {}) {
     return {x, y};
   };
   const traces = [];
-  for (const [r, dash] of [[pic.hub_body_radius, "solid"], [pic.rim_body_radius, "solid"], [pic.hub_radius, "dot"], [pic.rim_radius, "dot"]]) {
-    const c = circle(r);
-    traces.push({...c, mode: "lines", line: {color: "#8a93a0", width: 1, dash}, hoverinfo: "skip", showlegend: false});
-  }
+  const circles = (rs) => { const x = [], y = []; for (const r of rs) { const c = circle(r); x.push(...c.x, null); y.push(...c.y, null); } return {x, y}; };
+  // the hub and rim bodies (solid) and the keypoint circles (dotted): two traces
+  traces.push({...circles([pic.hub_body_radius, pic.rim_body_radius]), sig: `b${pic.hub_body_radius},${pic.rim_body_radius}`,
+    mode: "lines", line: {color: "#8a93a0", width: 1}, hoverinfo: "skip", showlegend: false});
+  traces.push({...circles([pic.hub_radius, pic.rim_radius]), sig: `k${pic.hub_radius},${pic.rim_radius}`,
+    mode: "lines", line: {color: "#8a93a0", width: 1, dash: "dot"}, hoverinfo: "skip", showlegend: false});
   const und = join(pic.outlines, true);
-  traces.push({...und, mode: "lines", name: "undeformed", line: {color: "#b8c0cc", width: 1}, hoverinfo: "skip"});
-  const def = join(pic.deformed, false);
-  traces.push({...def, mode: "lines", name: "deformed", line: {color: "#333", width: 1}, hoverinfo: "skip"});
+  traces.push({...und, sig: pic.outlines_key || null, mode: "lines", name: "undeformed", line: {color: "#b8c0cc", width: 1}, hoverinfo: "skip"});
   // springs coloured by stress: each segment (mean of its two stations) in one of NBANDS
   // colour bands, one line trace per band (a few SVG paths redraw far faster than a marker
   // per station), and one invisible point that carries the colour bar
-  let vmax = design_stress || 0;
-  pic.stress_MPa.forEach(row => row.forEach(v => { if (v > vmax) vmax = v; }));
-  vmax = vmax || 1;
+  const vmax = opts.vmax || stressScale(pic, design_stress);
   const bands = Array.from({length: NBANDS}, () => ({x: [], y: []}));
   pic.deformed.forEach((p, k) => {
     const sig = pic.stress_MPa[k];
@@ -259,10 +363,12 @@ function wheelTraces(pic, design_stress, opts = {}) {
     }
     if (cur >= 0) { bands[cur].x.push(null); bands[cur].y.push(null); }
   });
-  bands.forEach((B, b) => traces.push({...B, mode: "lines", showlegend: false, hoverinfo: "skip",
-    name: `stress ${fmt(b * vmax / NBANDS, 3)}–${fmt((b + 1) * vmax / NBANDS, 3)} MPa`,
+  bands.forEach((B, b) => { if (!B.x.length) { B.x.push(null); B.y.push(null); } });
+  // the deformed centrelines are these bands (the first carries the legend's entry)
+  bands.forEach((B, b) => traces.push({...B, mode: "lines", showlegend: b === 0, legendgroup: "deformed", hoverinfo: "skip",
+    name: b === 0 ? "deformed, coloured by stress" : `stress ${fmt(b * vmax / NBANDS, 3)}–${fmt((b + 1) * vmax / NBANDS, 3)} MPa`,
     line: {color: jet((b + 0.5) / NBANDS), width: opts.small ? 2 : 3}}));
-  traces.push({x: [null], y: [null], mode: "markers", showlegend: false, hoverinfo: "skip",
+  traces.push({x: [null], y: [null], sig: `cb${vmax}`, mode: "markers", showlegend: false, hoverinfo: "skip",
     marker: {color: [0], colorscale: TURBO, cmin: 0, cmax: vmax, showscale: !opts.small,
              colorbar: {title: {text: "MPa"}, len: 0.8, thickness: 12}}});
   const hc = circle(pic.hub_body_radius, pic.hub_center_mm[0], pic.hub_center_mm[1]);
@@ -285,24 +391,69 @@ function wheelLayout(title, pic, small) {
       axref: "x", ayref: "y", xref: "x", yref: "y", showarrow: true, arrowhead: 2, arrowcolor: "crimson", arrowwidth: 2, text: ""}],
     uirevision: "wheel"};
 }
+
+// the wheel into a plot: a full Plotly.react when the frame changes (title, axes, load
+// arrow, colour scale), else Plotly.animate (no transition, no redraw) of the traces whose
+// data changed: the axes, legend and colour bar stay as drawn. Returns the path taken.
+async function drawWheel(el, pic, design_stress, title) {
+  const vmax = stressScale(pic, design_stress);
+  const traces = wheelTraces(pic, design_stress, {vmax});
+  const layout = wheelLayout(title, pic, false);
+  const key = JSON.stringify(layout) + `|${vmax}|${traces.length}`;
+  const sigs = traces.map(t => t.sig || null);
+  if (el._wheelKey === key && el.data && el.data.length === traces.length) {
+    const idx = traces.map((t, i) => i).filter(i => !sigs[i] || sigs[i] !== el._wheelSigs[i]);
+    const data = idx.map(i => { const t = traces[i]; const d = {x: t.x, y: t.y}; if (t.text) { d.text = t.text; d.hovertemplate = t.hovertemplate; } return d; });
+    await Plotly.animate(el, {data, traces: idx}, {transition: {duration: 0}, frame: {duration: 0, redraw: false}, mode: "immediate"});
+    el._wheelSigs = sigs;
+    return "animate";
+  }
+  traces.forEach(t => delete t.sig);
+  await Plotly.react(el, traces, layout, PCONF);
+  el._wheelKey = key; el._wheelSigs = sigs;
+  return "react";
+}
 const PCONF = {displaylogo: false, responsive: true};
 
+const OUTLINES = new Map();  // outlines the page has, by their key (the server omits them then)
 async function drawAnalysis(r, req) {
   const pic = r.picture;
-  const title = `${r.design}: ${fmt(r.load.value)} ${r.load.type === "force" ? "N" : "mm"}, true scale, ` +
-    `${r.elements_per_spring} el./spring, hub ${r.hub_rotation}`;
-  const el = $("#wheel-plot");
-  S.mark = {t0: req.t0, seq: req.seq, live: req.live, fetch_ms: req.fetch_ms, wait_ms: req.wait_ms,
-            server_ms: r.server_ms, tPlot: performance.now()};
-  await Plotly.react(el, wheelTraces(pic, r.design_stress_MPa), wheelLayout(title, pic, false), PCONF);
+  if (pic.outlines) {
+    OUTLINES.set(pic.outlines_key, pic.outlines);
+    if (OUTLINES.size > 8) OUTLINES.delete(OUTLINES.keys().next().value);
+    S.outlinesKey = pic.outlines_key;
+  } else pic.outlines = OUTLINES.get(pic.outlines_key) || [];
+  const title = `${r.design}: ${fmt(r.load.value)} ${r.load.type === "force" ? "N" : "mm"}, true scale, hub ${r.hub_rotation}`;
+  const tPlot = performance.now();
+  const path = await drawWheel($("#wheel-plot"), pic, r.design_stress_MPa, title);
+  const tDrawn = performance.now();
+  if (req.seq > (S.errorSeq || 0)) { clearErrors(); banner(""); }
+  S.last = r; S.lastDesign = req.design;
   drawResults(r);
-  // while dragging, the side plots follow once the wheel is drawn (the wheel first)
-  if (req.live) { clearTimeout(S.sideTimer); S.sideTimer = setTimeout(() => drawSide(r), 400); }
-  else drawSide(r);
+  await paint();  // the picture is on the screen
+  const ms = performance.now() - req.t0;
+  S.drawnSeq = Math.max(S.drawnSeq, req.seq);
+  S.lastLatency = ms;
+  if (req.kind === "live") {
+    S.latencies.push(ms);
+    S.timings.push({total_ms: ms, drawn_ms: tDrawn - req.t0, wait_ms: req.wait_ms, fetch_ms: req.fetch_ms,
+                    server_ms: r.server_ms, handler_ms: req.handler_ms, plot_ms: tDrawn - tPlot, paint_ms: performance.now() - tDrawn, path});
+  }
+  const mesh = `beam solver, ${r.elements_per_spring} elements per spring`;
+  $("#status").className = "msg";
+  if (r.pending.length) {
+    $("#side").classList.add("stale");
+    $("#status").textContent = `${mesh}, load angles only (${fmt(r.server_ms, 3)} ms on the server); the force–travel curve and the torsion follow when the slider stops`;
+    S.fillTimer = setTimeout(() => { if (!S.inflight && !S.pending) requestAnalysis("fill"); }, FILL_MS);
+  } else {
+    $("#status").textContent = `${mesh}, analysed in ${fmt(r.server_ms, 3)} ms on the server`;
+    drawSide(r);
+  }
 }
 
 function drawSide(r) {
   const pic = r.picture;
+  $("#side").classList.remove("stale");
   Plotly.react($("#curve-plot"), [{x: r.force_travel.travel_mm, y: r.force_travel.force_N, mode: "lines+markers", name: "force–travel"}],
     {title: {text: "force–travel (first load angle)", font: {size: 13}}, margin: {l: 50, r: 10, t: 30, b: 40},
      xaxis: {title: {text: "hub travel along the load (mm)"}}, yaxis: {title: {text: "force (N)"}}}, PCONF);
@@ -313,26 +464,14 @@ function drawSide(r) {
   const st = pic.stress_MPa.map((row, k) => ({x: pic.s_mm, y: row, mode: "lines", name: `spring ${k}`}));
   Plotly.react($("#stress-plot"), st, {title: {text: "stress along each spring (first angle)", font: {size: 13}},
     margin: {l: 50, r: 10, t: 30, b: 40}, xaxis: {title: {text: "s from the rim keypoint (mm)"}}, yaxis: {title: {text: "stress (MPa)"}}, showlegend: false}, PCONF);
-  $("#status").className = "msg";
-  $("#status").textContent = `${r.elements_per_spring === S.info.live_elements ? "" : ""}analysed in ${fmt(r.server_ms, 3)} ms on the server (beam solver, ${r.elements_per_spring} elements per spring)`;
 }
 
-function onWheelDrawn() {
-  // plotly_afterplot of the wheel: the input-to-picture latency of the request just drawn
-  const m = S.mark;
-  if (!m || m.seq <= S.drawnSeq) return;
-  S.drawnSeq = m.seq;
-  const ms = performance.now() - m.t0;
-  if (m.live) {
-    S.latencies.push(ms);
-    S.timings.push({total_ms: ms, wait_ms: m.wait_ms, fetch_ms: m.fetch_ms, server_ms: m.server_ms,
-                    plot_ms: performance.now() - m.tPlot});
-  }
-  S.lastLatency = ms;
-}
-
+const PENDING = `<span class="pending">pending…</span>`;
 function drawResults(r) {
   const loc = r.max_stress_location;
+  const pend = k => r.pending.includes(k);
+  const tor = r.torsional_stiffness_N_mm_per_rad;
+  const ft = r.force_travel;
   const rows = [
     ["K per load angle (N/mm)", r.stiffness_N_per_mm.map(v => fmt(v, 5)).join(", ")],
     ["load angles (deg)", r.angles_deg.map(v => fmt(v, 3)).join(", ")],
@@ -344,13 +483,23 @@ function drawResults(r) {
     ["design stress (MPa)", fmt(r.design_stress_MPa)],
     ["travel (mm)", r.travel_mm.map(v => fmt(v)).join(", ")],
     ["hub rotation (deg)", r.hub_rotation_deg.map(v => fmt(v)).join(", ") + ` (${r.hub_rotation})`],
-    ["torsional stiffness ccw / cw (N·mm/rad)", `${fmt(r.torsional_stiffness_N_mm_per_rad.ccw)} / ${fmt(r.torsional_stiffness_N_mm_per_rad.cw)}`],
-    [`stress at max load ${fmt(r.force_travel.force_N[r.force_travel.force_N.length - 1])} N (MPa)`, fmt(r.max_load_stress_MPa)],
+    ["torsional stiffness ccw / cw (N·mm/rad)", pend("torsional_stiffness_N_mm_per_rad") ? PENDING : `${fmt(tor.ccw)} / ${fmt(tor.cw)}`, "torsion"],
+    [pend("force_travel") ? "stress at the maximum load (MPa)" : `stress at max load ${fmt(ft.force_N[ft.force_N.length - 1])} ${r.load.type === "force" ? "N" : "mm"} (MPa)`,
+     pend("max_load_stress_MPa") ? PENDING : fmt(r.max_load_stress_MPa), "max-load-stress"],
     ["stored energy (mJ)", fmt(r.stored_energy_mJ)],
     ["spring mass (g)", fmt(r.spring_mass_g)],
   ];
-  $("#results").innerHTML = rows.map(([k, v, id]) => `<tr><th>${k}</th><td class="v"${id ? ` id="${id}"` : ""}>${v}</td></tr>`).join("") +
-    (r.warnings.length ? `<tr><td colspan=2 class="msg err">${r.warnings.join("<br>")}</td></tr>` : "");
+  const t = r.tread;
+  if (t) {
+    rows.push([`tread (${t.shape}${t.material ? ", " + t.material : ""}): deflection (mm)`, fmt(t.deflection_mm)]);
+    rows.push(["K on a flat plate, mean (N/mm)", fmt(t.mean_plate_stiffness_N_per_mm, 5), "k-plate"]);
+    rows.push(["tread secant / tangent stiffness (N/mm)", `${fmt(t.secant_stiffness_N_per_mm)} / ${fmt(t.tangent_stiffness_N_per_mm)}`]);
+    if (t.contact_half_length_mm !== null) rows.push(["contact half-length (mm)", fmt(t.contact_half_length_mm)]);
+    if (t.notes.length) rows.push(["tread notes", t.notes.join("; ")]);
+  }
+  const warn = pend("warnings") ? `<tr><td colspan=2 class="msg">warnings (the force–travel curve to the maximum load): ${PENDING}</td></tr>`
+    : r.warnings.length ? `<tr><td colspan=2 class="msg err">${r.warnings.join("<br>")}</td></tr>` : "";
+  $("#results").innerHTML = rows.map(([k, v, id]) => `<tr><th>${k}</th><td class="v"${id ? ` id="${id}"` : ""}>${v}</td></tr>`).join("") + warn;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -365,7 +514,7 @@ function loaded(r, where) {
   S.design = r.design; S.optimize = r.optimize; S.file = r.file;
   $("#save-name").value = (r.design.name || "design") + ".toml";
   fillForm(); S.varsBuiltFor = null;
-  requestAnalysis(false);
+  requestAnalysis("rest");
   return true;
 }
 $("#open-example").onclick = () => openDesign("example", $("#example-select").value);
@@ -420,26 +569,72 @@ function buildVars() {
       `<td>${v.field}</td><td>${cur === undefined ? "" : fmt(cur)}</td><td><input class="lo" value="${lo}"></td><td><input class="hi" value="${hi}"></td></tr>`;
   });
   $("#vars").innerHTML = "<tr><th></th><th>thesis</th><th>field</th><th>now</th><th>lower</th><th>upper</th></tr>" + rows.join("");
-  const o = S.optimize || {};
-  const show = ["algorithm", "objective", "budget", "seed", "target_stiffness", "design_stress", "stiffness_tolerance", "elements"];
-  $("#opt-form").innerHTML = S.form.optimize.filter(f => show.includes(f.name)).map(f => {
-    let v = o[f.name];
-    if (v === undefined && f.name === "budget") v = 60;
-    if (v === undefined && f.name === "elements") v = S.info.live_elements;
-    if (v === undefined && f.name === "target_stiffness") v = getPath(S.design, "load.target_stiffness");
-    if (v === undefined && f.name === "design_stress") v = getPath(S.design, "load.design_stress");
-    const input = f.kind === "choice" ? `<select data-o="${f.name}">${f.choices.map(c => `<option${c === (v || "cmaes") && f.name === "algorithm" || c === (v || "thesis") && f.name === "objective" ? " selected" : ""}>${c}</option>`).join("")}</select>`
-      : `<input data-o="${f.name}" value="${v === undefined || v === null ? "" : v}" title="${f.range}">`;
-    return `<div class="field" data-okey="optimize.${f.name}"><label class="name">${f.name}</label><span class="inputs">${input}<span class="unit">${f.unit || ""}</span></span><span class="err"></span></div>`;
-  }).join("");
+  buildOptForm();
   let base = (S.design.name || "design").replace(/[^A-Za-z0-9._-]+/g, "_");
   const taken = new Set(((S.files && S.files.runs) || []).map(r => r.run));
   let name = `${base}.run.db`, k = 2;
   while (taken.has(name)) name = `${base}.run${k++}.db`;
   $("#opt-run").value = name;
+  checkOptimize();
+}
+
+// the [optimize] table's keys, in three groups, built from the schema; then the chosen
+// algorithm's own options ([optimize.options]: empty = the algorithm's default)
+const OPT_GROUPS = [["algorithm and budget", ["algorithm", "seed", "budget", "wall_s", "target_cost", "stop_when_reached"]],
+                    ["targets and cost", ["objective", "target_stiffness", "design_stress", "stiffness_tolerance", "C", "penalty", "penalty_weight"]],
+                    ["search", ["elements", "angles", "strict_bounds"]]];
+function optInput(f, v, dataAttr) {
+  const val = v === undefined || v === null ? "" : (Array.isArray(v) ? JSON.stringify(v) : v);
+  if (f.kind === "choice") return `<select ${dataAttr}>${f.optional || f.default !== undefined ? `<option value="">${f.default !== undefined ? "(default " + f.default + ")" : ""}</option>` : ""}${f.choices.map(c => `<option${c === val ? " selected" : ""}>${c}</option>`).join("")}</select>`;
+  if (f.kind === "bool" && f.default === undefined) return `<input type="checkbox" ${dataAttr}${v ? " checked" : ""}>`;
+  if (f.kind === "bool") return `<select ${dataAttr}><option value="">(default ${f.default})</option>${["true", "false"].map(c => `<option${String(v) === c ? " selected" : ""}>${c}</option>`).join("")}</select>`;
+  return `<input ${dataAttr} value='${val}' placeholder="${f.default !== undefined && f.default !== "" ? "default " + f.default : ""}" title="${f.range || f.help || ""}">`;
+}
+function optRow(key, label, input, unit, help) {
+  return `<div class="field" data-okey="${key}"><label class="name" title="${help || ""}">${label}</label><span class="inputs">${input}<span class="unit">${unit || ""}</span></span><span class="err"></span></div>`;
+}
+function buildOptForm() {
+  const o = S.optimize || {};
+  const by = Object.fromEntries(S.form.optimize.map(f => [f.name, f]));
+  const budgetTable = o.budget && typeof o.budget === "object" ? o.budget : {};
+  let html = "";
+  for (const [title, names] of OPT_GROUPS) {
+    html += `<fieldset><legend>${title}</legend>`;
+    for (const n of names) {
+      const f = by[n];
+      if (!f) continue;
+      let v = n in budgetTable ? budgetTable[n] : o[n];
+      if (n === "budget" && typeof o.budget === "object") v = budgetTable.evaluations;
+      if (v === undefined && n === "budget" && !budgetTable.wall_s) v = 60;
+      if (v === undefined && n === "algorithm") v = "cmaes";
+      if (v === undefined && n === "objective") v = "thesis";
+      if (v === undefined && n === "elements") v = S.info.live_elements;
+      if (v === undefined && n === "target_stiffness") v = getPath(S.design, "load.target_stiffness");
+      if (v === undefined && n === "design_stress") v = getPath(S.design, "load.design_stress");
+      if (v === undefined && n === "strict_bounds") v = true;
+      const ff = f.kind === "choice" ? {...f, optional: false} : f;
+      if (n === "budget" && v === undefined) v = "";
+      html += optRow(`optimize.${n}`, n, optInput(ff, v, `data-o="${n}"`), f.unit, f.range);
+    }
+    html += "</fieldset>";
+  }
+  html += `<fieldset id="opt-options"><legend>algorithm options [optimize.options]</legend><div id="opt-options-rows"></div></fieldset>`;
+  $("#opt-form").innerHTML = html;
+  buildAlgoOptions(o.options || {});
+  $('#opt-form [data-o="algorithm"]').addEventListener("change", () => { buildAlgoOptions({}); checkOptimize(); });
+  $$("#opt-form [data-o], #opt-workers").forEach(el => el.addEventListener("change", () => checkOptimize()));
+  $$("#vars input").forEach(el => el.addEventListener("change", () => checkOptimize()));
+}
+function buildAlgoOptions(given) {
+  const algo = $('#opt-form [data-o="algorithm"]').value;
+  const opts = S.form.algorithm_options[algo] || [];
+  $("#opt-options legend").textContent = `${algo} options [optimize.options] (empty: the default)`;
+  $("#opt-options-rows").innerHTML = opts.map(f => optRow(f.key, f.name, optInput(f, given[f.name], `data-opt="${f.name}" data-kind="${f.kind}"`), f.unit, f.help)).join("");
+  $$("#opt-options-rows [data-opt]").forEach(el => el.addEventListener("change", () => checkOptimize()));
 }
 
 function optimizeTable() {
+  // the [optimize] table as the file holds it; a value that is not one throws {field, text}
   const variables = {};
   $$("#vars tr[data-var]").forEach(tr => {
     if ($("input[type=checkbox]", tr).checked)
@@ -447,21 +642,61 @@ function optimizeTable() {
   });
   const o = {variables};
   $$("#opt-form [data-o]").forEach(el => {
+    if (el.type === "checkbox") { o[el.dataset.o] = el.checked; return; }
     const t = el.value.trim();
     if (t === "") return;
     o[el.dataset.o] = el.tagName === "SELECT" || isNaN(Number(t)) ? t : Number(t);
   });
+  if (o.budget === undefined && o.wall_s !== undefined) {  // a wall-time-only budget: a table
+    o.budget = {wall_s: o.wall_s}; delete o.wall_s;
+    for (const k of ["target_cost", "stop_when_reached"]) if (k in o) { o.budget[k] = o[k]; delete o[k]; }
+  }
+  const options = {};
+  $$("#opt-options-rows [data-opt]").forEach(el => {
+    const t = el.value.trim(), k = el.dataset.opt, kind = el.dataset.kind;
+    if (t === "") return;
+    if (kind === "bool") options[k] = t === "true";
+    else if (kind === "list") { try { options[k] = JSON.parse(t); } catch (e) { options[k] = isNaN(Number(t)) ? t : Number(t); } }
+    else options[k] = kind === "choice" || isNaN(Number(t)) ? t : Number(t);
+  });
+  if (Object.keys(options).length) o.options = options;
   return o;
 }
 
-$("#opt-start").onclick = async () => {
-  $$("#opt-form .field").forEach(r => { r.classList.remove("invalid"); $(".err", r).textContent = ""; });
-  const r = await api("/api/optimize/start", {design: S.design, optimize: optimizeTable(), run: $("#opt-run").value, workers: Number($("#opt-workers").value)});
-  if (r.error) {
-    const row = r.field && $(`[data-okey="${r.field}"]`);
-    if (row) { row.classList.add("invalid"); $(".err", row).textContent = r.error; }
-    msg("#opt-msg", r.error, true); return;
+function optError(r) {
+  // the message beside its field (a key of [optimize], an option, a variable, workers), and
+  // in the line under the buttons
+  $$("#opt-form .field, #vars tr").forEach(x => { x.classList.remove("invalid"); const e = $(".err", x); if (e) e.textContent = ""; });
+  if (!r || !r.error) return;
+  let f = r.field || "";
+  const text = f && r.error.startsWith(f + ": ") ? r.error.slice(f.length + 2) : r.error;
+  if (f.startsWith("optimize.budget.")) f = "optimize." + f.slice(16);
+  let row = $(`[data-okey="${CSS.escape(f)}"]`);
+  if (!row && f.startsWith("optimize.variables.")) {
+    const v = f.slice(19);
+    row = $(`#vars tr[data-var="${CSS.escape(v)}"]`);
+    if (row) { row.classList.add("invalid"); $("#var-err").textContent = `${v}: ${text}`; }
+    return;
   }
+  if (f === "workers") row = $("#workers-row");
+  if (row) { row.classList.add("invalid"); $(".err", row).textContent = text; }
+}
+async function checkOptimize() {
+  if (!S.design) return null;
+  $("#var-err").textContent = "";
+  const seq = S.optCheckSeq = (S.optCheckSeq || 0) + 1;
+  const r = await api("/api/optimize/check", {design: S.design, optimize: optimizeTable(), workers: Number($("#opt-workers").value)});
+  if (seq !== S.optCheckSeq) return r;
+  optError(r);
+  if (r.error) msg("#opt-msg", r.error, true);
+  else msg("#opt-msg", `checked as inwheel optimize checks it: ${r.algorithm}, ${r.variables.join(", ")}` + (r.warnings.length ? ` — ${r.warnings.join("; ")}` : ""));
+  return r;
+}
+
+$("#opt-start").onclick = async () => {
+  optError(null);
+  const r = await api("/api/optimize/start", {design: S.design, optimize: optimizeTable(), run: $("#opt-run").value, workers: Number($("#opt-workers").value)});
+  if (r.error) { optError(r); msg("#opt-msg", r.error, true); return; }
   msg("#opt-msg", `started ${r.run} (design written to ${r.design_file})`);
   S.optimize = optimizeTable();
   watchRun(r.run);
@@ -696,7 +931,6 @@ async function main() {
   await refreshFiles();
   const el = $("#wheel-plot");
   await Plotly.newPlot(el, [], {margin: {t: 30}, title: {text: "open a design"}}, PCONF);
-  el.on("plotly_afterplot", onWheelDrawn);
   if (S.info.initial) await openDesign("folder", S.info.initial);
   else await openDesign("example", "handtruck_fixed.toml");
   document.body.dataset.ready = "1";
