@@ -24,7 +24,7 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]
     info["exit"] = (code, out)
     assert code == 0, out
     assert "stopped" in out
-    assert "Traceback" not in out
+    assert "Traceback" not in out, out
 
 
 @pytest.fixture(scope="module")
@@ -49,6 +49,9 @@ def page(browser: Any, server: dict[str, Any]) -> Iterator[Any]:
     pg.on("pageerror", lambda e: errors.append(str(e)))
     pg.goto(server["url"])
     pg.wait_for_selector("body[data-ready='1']", timeout=60_000)
+    # the first analysis: in a fresh checkout numba compiles the beam kernels first (its
+    # cache is cold), which takes a minute on a loaded machine; later ones take milliseconds
+    pg.wait_for_function("window.inwheel.drawnSeq > 0", timeout=240_000)
     pg.errors = errors
     yield pg
     ctx.close()

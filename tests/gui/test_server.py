@@ -155,7 +155,7 @@ def test_algorithm_options_are_the_algorithms() -> None:
 def test_check_optimize_names_the_field(tmp_path: Path) -> None:
     d = load_design(EXAMPLES / "handtruck_fixed.toml")
     opt = {"algorithm": "gradient", "budget": 10, "variables": {"H_RIM": [2.0, 3.5]}}
-    ok = server.check_optimize(tmp_path, d.with_changes(optimize=opt), 1)
+    ok = server.check_optimize(d.with_changes(optimize=opt), 1)
     assert ok["ok"] and ok["algorithm"] == "gradient" and ok["variables"] == ["H_RIM"]
     bad = [({**opt, "options": {"method": "newton"}}, 1, "optimize.options.method"),
            ({**opt, "options": {"starts": 0}}, 1, "optimize.options.starts"),
@@ -164,7 +164,7 @@ def test_check_optimize_names_the_field(tmp_path: Path) -> None:
            (opt, 99, "workers")]
     for o, workers, field in bad:
         with pytest.raises(InputError) as exc:
-            server.check_optimize(tmp_path, d.with_changes(optimize=o), workers)
+            server.check_optimize(d.with_changes(optimize=o), workers)
         assert exc.value.field == field, (o, str(exc.value))
     with pytest.raises(InputError) as exc:
         d.with_changes(optimize={**opt, "budget": 0})

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
-from starlette.requests import Request
+from starlette.requests import ClientDisconnect, Request
 from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Route
 
@@ -351,7 +351,7 @@ class Runs:
             raise InputError(f"{path.name} exists; resume it, or choose another run name "
                              "(nothing was overwritten)", "run")
         # every check the CLI makes, here, so that a mistake is a message beside the form
-        check_optimize(self.root, design, workers)
+        check_optimize(design, workers)
         toml_path = path.with_suffix(".toml")
         save_design(design, toml_path)
         self._spawn(path, ["optimize", toml_path.name, "--out", path.name, "--workers",
@@ -601,6 +601,8 @@ Handler = Callable[[Request], Awaitable[Response]]
 
 def error_json(exc: Exception) -> JSONResponse:
     """A user's mistake or a solve that failed: a message (and the field) for the page."""
+    if isinstance(exc, ClientDisconnect):  # the page abandoned the request (a newer one)
+        return JSONResponse({"error": "abandoned by the page", "field": None}, status_code=499)
     if isinstance(exc, InputError):
         return JSONResponse({"error": str(exc), "field": exc.field}, status_code=422)
     if isinstance(exc, ConvergenceError | InwheelError):
@@ -777,7 +779,7 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
         if not isinstance(opt, Mapping):
             raise InputError("give the [optimize] table", "optimize")
         d = d.with_changes(optimize=dict(opt))
-        return await run_in_threadpool(check_optimize, root, d,
+        return await run_in_threadpool(check_optimize, d,
                                        _whole(body.get("workers", 1), "workers"))
 
     async def opt_resume(request: Request) -> Any:
@@ -975,10 +977,18 @@ def algorithm_options() -> dict[str, list[dict[str, Any]]]:
     }
 
 
-def check_optimize(root: Path, design: Any, workers: int) -> dict[str, Any]:
+def check_optimize(design: Any, workers: int) -> dict[str, Any]:
     """Every check ``inwheel optimize`` makes before it starts, without starting: the
     ``[optimize]`` table (read with the design), the variables and their bounds against the
     geometry, the algorithm's options (it is built once and discarded), the workers."""
+    with _CHECK_LOCK:  # one at a time: the first check imports the algorithm's modules
+        return _check_optimize(design, workers)
+
+
+_CHECK_LOCK = threading.Lock()
+
+
+def _check_optimize(design: Any, workers: int) -> dict[str, Any]:
     from inwheel.optimize.problem import check_problem_bounds, problem_from_design
     from inwheel.optimize.runners import check_algorithm
 
