@@ -144,6 +144,7 @@ def test_slider_reanalyses_and_latency(page: Any, tmp_path: Path) -> None:
         if i == 0:  # while dragging: the load angles only; the curve and torsion are pending
             assert "pending" in page.inner_text("#torsion")
             assert page.evaluate("window.inwheel.last.pending").count("force_travel") == 1
+            shot(page, tmp_path, "design-drag")
     lat = page.evaluate("window.inwheel.latencies")
     parts = page.evaluate("window.inwheel.timings")
     med = statistics.median(lat)

@@ -660,6 +660,7 @@ function optimizeTable() {
     else options[k] = kind === "choice" || isNaN(Number(t)) ? t : Number(t);
   });
   if (Object.keys(options).length) o.options = options;
+  if (S.optimize && S.optimize.ties) o.ties = S.optimize.ties;  // the design's own (not edited here)
   return o;
 }
 
