@@ -72,6 +72,15 @@ def open_example(page: Any, name: str = "handtruck_fixed.toml") -> None:
     page.select_option("#example-select", name)
     page.click("#open-example")
     wait_idle(page, after)
+    same = page.evaluate("JSON.stringify(window.inwheel.lastDesign) === "
+                         "JSON.stringify(window.inwheel.design)")
+    if not same:
+        errs = page.evaluate(
+            "Array.from(document.querySelectorAll('#design-form .field.invalid'))"
+            ".map(r => r.dataset.key + ': ' + r.querySelector('.err').textContent)")
+        pytest.fail(f"{name}: the drawn design is not the one opened: "
+                    f"{page.inner_text('#open-msg')} | {page.inner_text('#status')} | "
+                    f"{page.inner_text('#banner')} | {errs}")
 
 
 def set_field(page: Any, key: str, value: str) -> None:

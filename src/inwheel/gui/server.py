@@ -730,9 +730,7 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
             return analysis_payload(d, LIVE_ELEMENTS if live else None, quick=quick,
                                     have_outlines=have if isinstance(have, str) else None)
 
-        # a dragged slider's solve (~20 ms) runs on the event loop itself: handing it to a
-        # worker thread and back cost a few ms more per request on a loaded 2-core machine
-        rec = run() if quick else await run_in_threadpool(run)
+        rec = await run_in_threadpool(run)
         resp = json_response(rec)
         # the server's share of the round trip, for the page's latency split
         resp.headers["Server-Timing"] = (f"solve;dur={rec['server_ms']:.2f}, "

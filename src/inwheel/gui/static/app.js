@@ -444,7 +444,8 @@ async function drawAnalysis(r, req) {
   if (r.pending.length) {
     $("#side").classList.add("stale");
     $("#status").textContent = `${mesh}, load angles only (${fmt(r.server_ms, 3)} ms on the server); the force–travel curve and the torsion follow when the slider stops`;
-    S.fillTimer = setTimeout(() => { if (!S.inflight && !S.pending) requestAnalysis("fill"); }, FILL_MS);
+    // (unless a newer request was made meanwhile: a release, another field, another design)
+    if (req.seq === S.seq) S.fillTimer = setTimeout(() => { if (!S.inflight && !S.pending && req.seq === S.seq) requestAnalysis("fill"); }, FILL_MS);
   } else {
     $("#status").textContent = `${mesh}, analysed in ${fmt(r.server_ms, 3)} ms on the server`;
     drawSide(r);
