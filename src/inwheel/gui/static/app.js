@@ -395,8 +395,11 @@ function wheelLayout(title, pic, small) {
 // the wheel into a plot: a full Plotly.react when the frame changes (title, axes, load
 // arrow, colour scale), else Plotly.animate (no transition, no redraw) of the traces whose
 // data changed: the axes, legend and colour bar stay as drawn. Returns the path taken.
-async function drawWheel(el, pic, design_stress, title) {
-  const vmax = stressScale(pic, design_stress);
+async function drawWheel(el, pic, design_stress, title, hold) {
+  // hold (a slider being dragged): the colour scale drawn stays unless the stress outgrows it
+  let vmax = stressScale(pic, design_stress);
+  if (hold && el._vmax && vmax < el._vmax) vmax = el._vmax;
+  el._vmax = vmax;
   const traces = wheelTraces(pic, design_stress, {vmax});
   const layout = wheelLayout(title, pic, false);
   const key = JSON.stringify(layout) + `|${vmax}|${traces.length}`;
@@ -425,7 +428,7 @@ async function drawAnalysis(r, req) {
   } else pic.outlines = OUTLINES.get(pic.outlines_key) || [];
   const title = `${r.design}: ${fmt(r.load.value)} ${r.load.type === "force" ? "N" : "mm"}, true scale, hub ${r.hub_rotation}`;
   const tPlot = performance.now();
-  const path = await drawWheel($("#wheel-plot"), pic, r.design_stress_MPa, title);
+  const path = await drawWheel($("#wheel-plot"), pic, r.design_stress_MPa, title, req.kind === "live");
   const tDrawn = performance.now();
   if (req.seq > (S.errorSeq || 0)) { clearErrors(); banner(""); }
   S.last = r; S.lastDesign = req.design;
