@@ -231,6 +231,9 @@ def test_tread_and_via_in_the_form(page: Any, tmp_path: Path) -> None:
     shown = page.evaluate("window.inwheel.last.tread.mean_plate_stiffness_N_per_mm")
     assert shown == pytest.approx(ref.tread.mean_plate_stiffness_N_per_mm, rel=1e-9)
     assert float(page.inner_text("#k-plate")) == pytest.approx(shown, rel=1e-4)
+    page.locator('fieldset[data-table="tread"]').scroll_into_view_if_needed()
+    shot(page, tmp_path, "design-tread")
+    page.evaluate("document.querySelector('#view-design aside').scrollTop = 0")
     visible = page.evaluate("""Array.from(document.querySelectorAll(
         'fieldset[data-table="tread"] .field')).filter(r => !r.hidden).map(r => r.dataset.key)""")
     assert set(visible) == {"tread.shape", "tread.material", "tread.outer_radius",
