@@ -66,21 +66,18 @@ def tab(page: Any, view: str) -> None:
 
 
 def open_example(page: Any, name: str = "handtruck_fixed.toml") -> None:
-    """The design tab with ``name`` opened and drawn."""
+    """The design tab with ``name`` opened and drawn (the analysis of the opened design, not
+    one of an edit still under way: leaving a typed-in field fires its change event)."""
     tab(page, "design")
-    after = drawn(page)
+    page.evaluate("window.inwheel.file = null")
     page.select_option("#example-select", name)
     page.click("#open-example")
-    wait_idle(page, after)
+    page.wait_for_function(f"window.inwheel.file === '{name}'")
+    seq = page.evaluate("window.inwheel.seq")  # the opened design's analysis
+    wait_idle(page, seq - 1)
     same = page.evaluate("JSON.stringify(window.inwheel.lastDesign) === "
                          "JSON.stringify(window.inwheel.design)")
-    if not same:
-        errs = page.evaluate(
-            "Array.from(document.querySelectorAll('#design-form .field.invalid'))"
-            ".map(r => r.dataset.key + ': ' + r.querySelector('.err').textContent)")
-        pytest.fail(f"{name}: the drawn design is not the one opened: "
-                    f"{page.inner_text('#open-msg')} | {page.inner_text('#status')} | "
-                    f"{page.inner_text('#banner')} | {errs}")
+    assert same, f"{name}: the drawn design is not the one opened"
 
 
 def set_field(page: Any, key: str, value: str) -> None:
