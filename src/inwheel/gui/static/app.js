@@ -380,6 +380,8 @@ function wheelTraces(pic, design_stress, opts = {}) {
   return traces;
 }
 
+function plainTraces(traces) { traces.forEach(t => delete t.sig); return traces; }  // Plotly's attributes only
+
 function wheelLayout(title, pic, small) {
   const r = pic.rim_body_radius * 1.08;
   const a = pic.load_angle_deg * Math.PI / 180;
@@ -411,8 +413,7 @@ async function drawWheel(el, pic, design_stress, title, hold) {
     el._wheelSigs = sigs;
     return "animate";
   }
-  traces.forEach(t => delete t.sig);
-  await Plotly.react(el, traces, layout, PCONF);
+  await Plotly.react(el, plainTraces(traces), layout, PCONF);
   el._wheelKey = key; el._wheelSigs = sigs;
   return "react";
 }
@@ -778,7 +779,7 @@ function drawRun(r) {
       showlegend: false}, PCONF);
   if (r.best) {
     const a = r.best.analysis;
-    Plotly.react($("#best-plot"), wheelTraces(a.picture, a.design_stress_MPa), wheelLayout(`best so far (evaluation ${c.evaluation}, ${a.elements_per_spring} elements)`, a.picture, false), PCONF);
+    Plotly.react($("#best-plot"), plainTraces(wheelTraces(a.picture, a.design_stress_MPa)), wheelLayout(`best so far (evaluation ${c.evaluation}, ${a.elements_per_spring} elements)`, a.picture, false), PCONF);
     $("#best-table").innerHTML = Object.entries(c.x).map(([k, v]) => `<tr><th>${k}</th><td class="v">${fmt(v, 5)}</td></tr>`).join("") +
       `<tr><th>K per angle (N/mm)</th><td class="v">${a.stiffness_N_per_mm.map(v => fmt(v)).join(", ")}</td></tr>` +
       `<tr><th>peak stress (MPa)</th><td class="v">${fmt(a.max_stress_MPa)}</td></tr>`;
@@ -916,7 +917,7 @@ $("#compare-go").onclick = async () => {
   r.items.forEach((it, i) => {
     const a = it.analysis, lay = wheelLayout(it.label, a.picture, true);
     lay.xaxis.range = [-R, R]; lay.yaxis.range = [-R, R];
-    Plotly.react(`cmp-w${i}`, wheelTraces(a.picture, a.design_stress_MPa, {small: true}), lay, PCONF);
+    Plotly.react(`cmp-w${i}`, plainTraces(wheelTraces(a.picture, a.design_stress_MPa, {small: true})), lay, PCONF);
   });
   $("#compare-table").innerHTML = "<tr><th>design</th><th>K mean (N/mm)</th><th>fluctuation (%)</th><th>peak stress (MPa)</th><th>stress at max load (MPa)</th><th>spring mass (g)</th><th>travel (mm)</th><th>joints</th></tr>" +
     r.items.map(it => { const a = it.analysis; return `<tr><td>${it.label}</td><td class="v">${fmt(a.mean_stiffness_N_per_mm)}</td><td class="v">${fmt(100 * a.fluctuation)}</td><td class="v">${fmt(a.max_stress_MPa)}</td><td class="v">${fmt(a.max_load_stress_MPa)}</td><td class="v">${fmt(a.spring_mass_g)}</td><td class="v">${fmt(a.travel_mm[0])}</td><td>${a.joints.rim}/${a.joints.hub}</td></tr>`; }).join("");
