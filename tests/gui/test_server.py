@@ -227,3 +227,16 @@ def test_step_and_stl_exports(tmp_path: Path) -> None:
 
     # the extruded profile's volume (mm³), as `inwheel export` reports it
     assert mesh.volume == pytest.approx(build_profile(d).volume, rel=1e-2)
+
+
+def test_requirements_table_survives_the_page_and_save(tmp_path: Path) -> None:
+    # the page keeps the design as design_to_dict's mapping and sends it back: a design's
+    # [requirements] table (part of the Design) comes back whole, and Save writes it
+    text = (EXAMPLES / "optimize_handtruck_requirements.toml").read_text("utf-8")
+    d = server.parse_design_text(text)
+    assert d.requirements
+    page = json.loads(json.dumps(server.design_payload(d)))   # what the browser holds
+    back = server.design_of(page)
+    assert back.requirements == d.requirements
+    dm.save_design(back, tmp_path / "saved.toml")
+    assert load_design(tmp_path / "saved.toml").requirements == d.requirements
