@@ -153,14 +153,44 @@ def winkler_factor(curvature: FloatArray, height: FloatArray) -> FloatArray:
     return np.where(h > 1e-6, k, 1.0 + h / 3.0)
 
 
+@dataclass(frozen=True)
+class MeshFrame:
+    """Where the nodes of a mesh of the flexible part sit: arc length ``s`` (n+1,), positions
+    ``X0`` (n+1, 2) and the centerline's signed curvature at the nodes ``kappa_nodes``
+    (n+1,) and at the element mid-arcs ``kappa_mid`` (n,), 1/mm. A model whose section alone
+    changes (heights, width, modulus) shares its frame (:func:`build_beam_model`).
+    ``t`` (2n+1,): the centerline parameters of the nodes, then of the mid-arcs (None when
+    the frame was not found on a spline)."""
+
+    s: FloatArray
+    X0: FloatArray
+    kappa_nodes: FloatArray
+    kappa_mid: FloatArray
+    t: FloatArray | None = None
+
+
+def mesh_frame(spoke: Spoke, elements: int) -> MeshFrame:
+    """The :class:`MeshFrame` of ``elements`` equal arcs between the clamp points of
+    ``spoke``, from one arc-length inversion of its centerline."""
+    s = np.linspace(spoke.s_rim, spoke.s_hub, elements + 1)
+    s_mid = 0.5 * (s[:-1] + s[1:])
+    t = spoke.spline.param_at(np.concatenate([s, s_mid]))
+    kappa = spoke.spline.curvature_of_param(t)
+    return MeshFrame(s, spoke.spline(t[:elements + 1]), kappa[:elements + 1],
+                     kappa[elements + 1:], t)
+
+
 def build_beam_model(spoke: Spoke, material: Material, elements: int,
                      shear: bool = True, width: str = "plane",
-                     curved_stress: bool = False) -> BeamModel:
+                     curved_stress: bool = False, frame: MeshFrame | None = None) -> BeamModel:
     """Mesh the flexible part of ``spoke`` with ``elements`` beam elements. ``width``:
     ``plane`` (plane stress) or ``plate`` (the curved strip's width effect, module doc).
-    ``curved_stress``: the fibre stress with the curved bar's inner-fibre factor."""
-    s = np.linspace(spoke.s_rim, spoke.s_hub, elements + 1)
-    X0 = spoke.spline.point_at(s)
+    ``curved_stress``: the fibre stress with the curved bar's inner-fibre factor.
+    ``frame``: the nodes' :class:`MeshFrame` when it is known (same centerline, clamp points
+    and element count); computed otherwise."""
+    if frame is None:
+        frame = mesh_frame(spoke, elements)
+    s, X0 = frame.s, frame.X0
     s_mid = 0.5 * (s[:-1] + s[1:])
     H = spoke.height_at(s_mid)
     B = spoke.width
@@ -169,7 +199,7 @@ def build_beam_model(spoke: Spoke, material: Material, elements: int,
     EI = material.E * B * H**3 / 12.0
     if width == "plate":
         d_end = np.minimum(s_mid - spoke.s_rim, spoke.s_hub - s_mid)
-        EI = EI * plate_factor(spoke.spline.curvature_at(s_mid), B, H, material.nu, d_end)
+        EI = EI * plate_factor(frame.kappa_mid, B, H, material.nu, d_end)
     elif width != "plane":
         raise ValueError(f"unknown width reading {width!r}")
     if spoke.root_rim > 0.0 or spoke.root_hub > 0.0:
@@ -184,5 +214,5 @@ def build_beam_model(spoke: Spoke, material: Material, elements: int,
                    hub_revolute=spoke.hub_joint == "revolute",
                    rim_pin=spoke.rim_pin, hub_pin=spoke.hub_pin)
     if curved_stress:
-        m = replace(m, bend_factor=winkler_factor(spoke.spline.curvature_at(s), h_nodes))
+        m = replace(m, bend_factor=winkler_factor(frame.kappa_nodes, h_nodes))
     return m

@@ -15,6 +15,7 @@ round-off, not to a sampling table.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -26,6 +27,7 @@ FloatArray = NDArray[np.float64]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 _SUBDIV = 32  # sub-intervals per knot interval for the arc-length table
+SCAN = 801  # samples of Spline.scan (a clamp point's search, before a root refinement)
 
 
 @dataclass(frozen=True)
@@ -138,6 +140,16 @@ class Spline:
                 break
         return t.reshape(np.shape(s))
 
+    @cached_property
+    def scan(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(t, points, arc length, unit tangent) at :data:`SCAN` parameters equally spaced
+        over the curve, shapes (SCAN,), (SCAN, 2), (SCAN,), (SCAN, 2): computed once per
+        spline (a spring's clamp search reads them)."""
+        t = np.linspace(0.0, float(self.knots[-1]), SCAN)
+        d1 = self(t, 1)
+        return (t, self(t), self.arclength(t),
+                d1 / np.linalg.norm(d1, axis=1, keepdims=True))
+
     # -- arc-length space ------------------------------------------------------------------
     def point_at(self, s: ArrayLike) -> FloatArray:
         """Point(s) at arc length s, shape (..., 2)."""
@@ -162,7 +174,10 @@ class Spline:
 
     def curvature_at(self, s: ArrayLike) -> FloatArray:
         """Signed curvature (1/mm, positive turning left) at arc length s."""
-        t = self.param_at(s)
+        return self.curvature_of_param(self.param_at(s))
+
+    def curvature_of_param(self, t: ArrayLike) -> FloatArray:
+        """Signed curvature (1/mm, positive turning left) at parameter(s) t."""
         d1, d2 = self(t, 1), self(t, 2)
         cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
         return np.asarray(cross / np.linalg.norm(d1, axis=-1) ** 3)

@@ -21,7 +21,6 @@ from inwheel.geometry.spline import Spline
 
 FloatArray = NDArray[np.float64]
 
-_SCAN = 801  # samples used to locate clamp points before a root refinement
 # O'Donnell (1960): a beam of height H built into an elastic half-plane (plane stress) turns
 # at its root by θ = (16.67/π) M/(E B H²): the bending compliance of 16.67/(12π) H of beam
 ROOT_LENGTH = 16.67 / (12.0 * math.pi)
@@ -163,16 +162,31 @@ def keypoints(design: Design) -> tuple[FloatArray, FloatArray | None, FloatArray
     return np.array(pts), start, end, dom
 
 
-def build_spoke(design: Design) -> Spoke:
-    """The spring of ``design`` with its clamp points; raises :class:`GeometryError`."""
+def _same_curve(spline: Spline, pts: FloatArray, start: FloatArray | None,
+                end: FloatArray | None, scale: float) -> bool:
+    def eq(a: FloatArray | None, b: FloatArray | None) -> bool:
+        return (a is None and b is None) or (a is not None and b is not None
+                                             and np.array_equal(a, b))
+    return (spline.points.shape == pts.shape and np.array_equal(spline.points, pts)
+            and eq(spline.start_tangent, start) and eq(spline.end_tangent, end)
+            and spline.tangent_scale == scale)
+
+
+def build_spoke(design: Design, centerline: Spline | None = None) -> Spoke:
+    """The spring of ``design`` with its clamp points; raises :class:`GeometryError`.
+    ``centerline``: a spline to reuse when it interpolates the same keypoints with the same
+    ends (a change of the heights only: the design sensitivities), built anew otherwise."""
     pts, start, end, dom = keypoints(design)
-    spline = Spline(pts, start, end, design.spoke.tangent_scale)
+    scale = design.spoke.tangent_scale
+    if centerline is not None and _same_curve(centerline, pts, start, end, scale):
+        spline = centerline
+    else:
+        spline = Spline(pts, start, end, scale)
     total = spline.length
     fr_dp = float(spline.arclength(spline.knots[dom])) / total
     law = HeightLaw(design.spoke.heights.resolved(), fr_dp)
     j, w = design.joints, design.wheel
-    tt = np.linspace(0.0, float(spline.knots[-1]), _SCAN)
-    xy = spline(tt)
+    tt, xy, s_all, d1 = spline.scan
     k1, k3 = pts[0], pts[-1]
     origin = np.zeros(2)
 
@@ -206,9 +220,7 @@ def build_spoke(design: Design) -> Spoke:
         keypoint, where the gap between the near fibre (centerline ± H/2 along the normal,
         the one nearer the body) and the body circle first exceeds ``wedge_gap`` × H; the
         rim body is outside (``outer``), the hub body inside its circle."""
-        s_all = spline.arclength(tt)
-        c, d1 = xy, spline(tt, 1)
-        d1 = d1 / np.linalg.norm(d1, axis=1, keepdims=True)
+        c = xy
         nrm = np.stack([-d1[:, 1], d1[:, 0]], axis=1)
         h = 0.5 * law(s_all / total)[:, None]
         ra = np.linalg.norm(c + h * nrm, axis=1)

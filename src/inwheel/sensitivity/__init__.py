@@ -46,6 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from inwheel.beam import BeamModel, HubSolution, build_beam_model, kernels
+from inwheel.beam.model import MeshFrame, mesh_frame
 from inwheel.design import ALIASES, HEIGHT_STATIONS, Design
 from inwheel.errors import InputError
 from inwheel.geometry.section import HeightLaw
@@ -148,14 +149,14 @@ def side_of(f: str, v: float) -> int:
     return 1 if f in ("spoke.slope_rim", "spoke.slope_hub") and v == 0.0 else 0
 
 
-def _model_stencil(pert: Perturbation, p: Prepared
+def _model_stencil(pert: Perturbation, p: Prepared, frames: BaseFrame | None = None
                    ) -> tuple[list[tuple[float, BeamModel | None, Spoke | None, float]], bool]:
     """[(t, model or None for the base, spring, w)] and whether it is one-sided."""
     from inwheel.errors import GeometryError
 
     def at(t: float) -> tuple[BeamModel, Spoke] | None:
         try:
-            return model_of(pert.make(pert.value + t * pert.h), p)
+            return model_of(pert.make(pert.value + t * pert.h), p, frames)
         except (GeometryError, InputError):
             return None
 
@@ -173,28 +174,88 @@ def _model_stencil(pert: Perturbation, p: Prepared
 
 def section_only(base: Design, other: Design) -> bool:
     """True when ``other`` differs from ``base`` only in heights, width or material and the
-    centerline and the clamp points stay: not with a ``fused`` clamp at a fixed end, whose
-    position (and root compliance) follows the section heights."""
+    centerline and the clamp points stay: not a change of the heights with a ``fused`` clamp
+    at a fixed end, whose position (and root compliance) follows the section heights."""
     fused = base.joints.clamp == "fused" and "fixed" in (base.joints.hub, base.joints.rim)
-    return (not fused
+    return (not (fused and other.spoke.heights != base.spoke.heights)
             and replace(other.wheel, width=base.wheel.width) == base.wheel
             and replace(other.spoke, heights=base.spoke.heights) == base.spoke
             and other.joints == base.joints and other.mesh == base.mesh)
 
 
-def model_of(design: Design, base: Prepared) -> tuple[BeamModel, Spoke]:
+class BaseFrame:
+    """The base mesh's :class:`~inwheel.beam.model.MeshFrame` and its first-order motion
+    along the centerline: the unit tangent and dκ/ds at the nodes and the mid-arcs. A change
+    that moves the clamp points along the same centerline (the heights with a ``fused``
+    clamp) moves the nodes by δs = O(h): the frame of the moved mesh is taken to first order
+    in δs, X0 + T δs and κ + κ' δs. It is exact to O(h²), and its central difference is the
+    exact derivative of the nodes' motion (the O(h²) parts of δs cancel), with no arc-length
+    inversion per model."""
+
+    def __init__(self, spoke: Spoke, elements: int) -> None:
+        self.frame = f = mesh_frame(spoke, elements)
+        assert f.t is not None
+        sp = spoke.spline
+        d1, d2, d3 = sp(f.t, 1), sp(f.t, 2), sp(f.t, 3)
+        speed = np.hypot(d1[:, 0], d1[:, 1])
+        kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / speed**3
+        dk_dt = ((d1[:, 0] * d3[:, 1] - d1[:, 1] * d3[:, 0]) / speed**3
+                 - 3.0 * kappa * (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1]) / speed**2)
+        n1 = elements + 1
+        self.spline = sp
+        self.tangent = d1[:n1] / speed[:n1, None]
+        self.dk_nodes, self.dk_mid = (dk_dt / speed)[:n1], (dk_dt / speed)[n1:]
+
+    def moved(self, spoke: Spoke) -> MeshFrame:
+        """The frame of ``spoke``'s mesh (same centerline, moved clamp points)."""
+        f = self.frame
+        n = f.s.shape[0] - 1
+        s = np.linspace(spoke.s_rim, spoke.s_hub, n + 1)
+        ds = s - f.s
+        ds_mid = 0.5 * (ds[:-1] + ds[1:])
+        return MeshFrame(s, f.X0 + self.tangent * ds[:, None],
+                         f.kappa_nodes + self.dk_nodes * ds, f.kappa_mid + self.dk_mid * ds_mid)
+
+
+def model_of(design: Design, base: Prepared, frames: BaseFrame | None = None
+             ) -> tuple[BeamModel, Spoke]:
     """The beam model (and spring) of ``design``, a small change of ``base.design``, read as
     :func:`inwheel.solvers.beam.prepare` reads it (width law, curved-bar stress): the
-    section-only route keeps the base spring's centerline and clamp points."""
+    section-only route keeps the base spring's centerline and clamp points (and, with
+    ``frames``, the base mesh's frame); any other change rebuilds the spring, on the base
+    centerline when its keypoints stay (the heights with a ``fused`` clamp: then the nodes
+    are moved along it by :meth:`BaseFrame.moved`)."""
     b_spoke: Spoke = base.geometry.spoke
+    m = design.mesh
+    frame: MeshFrame | None = None
     if section_only(base.design, design):
         law = HeightLaw(design.spoke.heights.resolved(), b_spoke.height.fr_dp)
         spoke = replace(b_spoke, height=law, width=design.wheel.width)
+        frame = frames.frame if frames is not None else None
     else:
-        spoke = build_spoke(design)
-    m = design.mesh
+        spoke = build_spoke(design, b_spoke.spline)
+        if frames is not None and spoke.spline is frames.spline:
+            frame = frames.moved(spoke)
     return (build_beam_model(spoke, design.material, m.elements, m.shear, m.width,
-                             m.curved_stress), spoke)
+                             m.curved_stress, frame), spoke)
+
+
+def stiffness_derivative(base: BeamModel,
+                         stencil: Sequence[tuple[float, BeamModel, float]], h: float
+                         ) -> kernels.Spring | None:
+    """The base model's kernel arrays with the local stiffness coefficients (ka, kb11, kb12)
+    replaced by their derivative along ``stencil`` (offset t, model at p + t·h, weight) when
+    every model of the stencil shares the base's nodes (a change of the section only), else
+    None. At a fixed state the element forces, and so −f_int, are linear in those
+    coefficients: −f_int of this spring *is* ∂(−f_int)/∂p, with no difference of residuals."""
+    if any(t != 0.0 and m.X0 is not base.X0 and not np.array_equal(m.X0, base.X0)
+           for t, m, _ in stencil):
+        return None
+    d = [np.zeros_like(base.ka) for _ in range(3)]
+    for _, m, wt in stencil:
+        for out, arr in zip(d, (m.ka, m.kb11, m.kb12), strict=True):
+            out += wt * arr
+    return base.spring._replace(ka=d[0] / h, kb11=d[1] / h, kb12=d[2] / h)
 
 
 # ------------------------------------------------------------------------------------------
@@ -247,8 +308,10 @@ class AngleFactor:
     _base: tuple[FloatArray, FloatArray] | None = None
 
     def derivative(self, stencil: Sequence[tuple[float, BeamModel, float]],
-                   h: float) -> StateDerivative:
-        """The derivative along the stencil (offset t, model at p + t·h, weight).
+                   h: float, dspring: kernels.Spring | None = None) -> StateDerivative:
+        """The derivative along the stencil (offset t, model at p + t·h, weight); with
+        ``dspring`` (:func:`stiffness_derivative`, a change of the section only) ∂(−f_int)/∂p
+        and ∂fl/∂p are its residual at the base state, exactly.
 
         The element forces' derivative is dfl = ∂fl/∂p (the same stencil of the residual
         evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (a central difference of the
@@ -258,14 +321,18 @@ class AngleFactor:
         (H, B)."""
         from inwheel.solvers.beam import node_stress
 
-        G = np.zeros((self.betas.shape[0], self.model.n_dofs))
-        dfl_p = np.zeros_like(self.sol.element_forces)
-        for t, mdl, wt in stencil:
-            r, fl = self.residual(self.model if t == 0.0 else mdl)
-            G += wt * r
-            dfl_p += wt * fl
-        G = np.ascontiguousarray(G / h)
-        dfl_p /= h
+        if dspring is not None:
+            _sk.wheel_residual(dspring, self.betas, self._copy(), self.scratch)
+            G, dfl_p = self.scratch.rhs.copy(), self.scratch.fl.copy()
+        else:
+            G = np.zeros((self.betas.shape[0], self.model.n_dofs))
+            dfl_p = np.zeros_like(self.sol.element_forces)
+            for t, mdl, wt in stencil:
+                r, fl = self.residual(self.model if t == 0.0 else mdl)
+                G += wt * r
+                dfl_p += wt * fl
+            G = np.ascontiguousarray(G / h)
+            dfl_p /= h
         X = np.zeros_like(G)
         dH, drg = np.zeros(3), np.zeros(3)
         Kg = self.work.Kg
@@ -406,17 +473,19 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
     volumes: list[float] = []
     base_volume = springs_volume(p.geometry.spoke, p.design.wheel.n_spokes)
     nsp = p.design.wheel.n_spokes
+    frames = BaseFrame(p.geometry.spoke, model.n_elements)
     for pert in perturbations:
-        points, one_sided = _model_stencil(pert, p)
+        points, one_sided = _model_stencil(pert, p, frames)
         stencil: list[tuple[float, BeamModel, float]] = []
         dvol = 0.0
         for t, mdl, spk, wt in points:
             stencil.append((t, model if mdl is None else mdl, wt))
             dvol += wt * (base_volume if spk is None else springs_volume(spk, nsp))
         volumes.append(dvol / pert.h)
+        dspring = stiffness_derivative(model, stencil, pert.h)
         dK, dtr, dsig = [], [], []
         for f, s in zip(factors, sols, strict=True):
-            der = f.derivative(stencil, pert.h)
+            der = f.derivative(stencil, pert.h, dspring)
             a, F = float(s.z[0]), float(s.z_force[0])
             dK.append((der.dzf[0] * a - F * der.dz[0]) / a**2)
             dtr.append(der.dz[0])
