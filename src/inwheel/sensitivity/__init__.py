@@ -288,24 +288,13 @@ class AngleFactor:
         c, s = math.cos(sol.load.angle), math.sin(sol.load.angle)
         self.Q = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         self.pres = np.array(sol.load.prescribed, dtype=np.bool_)
-        self.scratch = kernels.make_work(nk, n, model.n_dofs)
+        # the state the residuals are taken at: only its end nodes are written (from their
+        # masters, for each model in turn), so one copy serves every residual
+        self.fixed = self._copy()
 
     def _copy(self) -> kernels.State:
         st = self.state
         return kernels.State(st.d.copy(), st.phi_r.copy(), st.phi_h.copy(), st.H.copy())
-
-    def residual(self, model: BeamModel) -> tuple[FloatArray, FloatArray]:
-        """−f_int of every spring of ``model`` at the base state, (N, m), and the local
-        element forces there, (N, n, 3)."""
-        if model is self.model and self._base is not None:
-            return self._base
-        _sk.wheel_residual(model.spring, self.betas, self._copy(), self.scratch)
-        out = (self.scratch.rhs.copy(), self.scratch.fl.copy())
-        if model is self.model:
-            self._base = out
-        return out
-
-    _base: tuple[FloatArray, FloatArray] | None = None
 
     def derivative(self, stencil: Sequence[tuple[float, BeamModel, float]],
                    h: float, dspring: kernels.Spring | None = None) -> StateDerivative:
@@ -314,44 +303,32 @@ class AngleFactor:
         and ∂fl/∂p are its residual at the base state, exactly.
 
         The element forces' derivative is dfl = ∂fl/∂p (the same stencil of the residual
-        evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (a central difference of the
-        base model's forces along the state derivative, the state moved by ±1e-6 of its
-        size); the node stresses' derivative is the
+        evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (the exact linearization of
+        the base model's element kinematics along the state derivative,
+        :func:`_kernels.forces_derivative`); the node stresses' derivative is the
         stencil of σ(model at p + t·h, fl + t·h·dfl), which carries the section's own change
         (H, B)."""
         from inwheel.solvers.beam import node_stress
 
+        fl0 = self.sol.element_forces
+        G = np.zeros((self.betas.shape[0], self.model.n_dofs))
+        dfl_p = np.zeros_like(fl0)
         if dspring is not None:
-            _sk.wheel_residual(dspring, self.betas, self._copy(), self.scratch)
-            G, dfl_p = self.scratch.rhs.copy(), self.scratch.fl.copy()
+            _sk.wheel_forces(dspring, self.betas, self.fixed, 1.0, G, dfl_p)
         else:
-            G = np.zeros((self.betas.shape[0], self.model.n_dofs))
-            dfl_p = np.zeros_like(self.sol.element_forces)
             for t, mdl, wt in stencil:
-                r, fl = self.residual(self.model if t == 0.0 else mdl)
-                G += wt * r
-                dfl_p += wt * fl
-            G = np.ascontiguousarray(G / h)
-            dfl_p /= h
+                _sk.wheel_forces((self.model if t == 0.0 else mdl).spring, self.betas,
+                                 self.fixed, wt / h, G, dfl_p)
         X = np.zeros_like(G)
         dH, drg = np.zeros(3), np.zeros(3)
         Kg = self.work.Kg
         _sk.ift_solve(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
         dz = self.Q.T @ dH
         dzf = -self.Q.T @ (drg - Kg @ dH)
-        fl0 = self.sol.element_forces
-        # central, the state moved by ±1e-6 of its size: ∂fl/∂p and ∂fl/∂u·du/dp nearly
-        # cancel where the forces barely depend on p (E under a force load), so the
-        # one-sided difference's 1e-7 would show in their small sum
-        xmax = max(float(np.max(np.abs(X))), float(np.max(np.abs(dH))), 1e-300)
-        eps = 1e-6 * max(float(np.max(np.abs(self.state.d))), 1e-12) / xmax
-        fp, fm = np.zeros_like(fl0), np.zeros_like(fl0)
-        for t, out in ((eps, fp), (-eps, fm)):
-            _sk.moved_forces(self.model.spring, self.betas, self.state, X, dH, t,
-                             self.scratch.fe, self.scratch.Ke, out)
-        dfl = dfl_p + (fp - fm) / (2.0 * eps)
-        nk, ne = fl0.shape[0], fl0.shape[1]
-        dsig = np.zeros((nk, ne + 1))
+        dfl = np.empty_like(fl0)
+        _sk.forces_derivative(self.model.spring, self.betas, self.state, X, dH, dfl)
+        dfl += dfl_p
+        dsig = np.zeros((fl0.shape[0], fl0.shape[1] + 1))
         for t, mdl, wt in stencil:
             m_t = self.model if t == 0.0 else mdl
             dsig += wt * node_stress(m_t, fl0 + (t * h) * dfl)

@@ -1,10 +1,14 @@
-"""Compiled kernels of the design sensitivities (numba, cached on disk): the residual of every
-spring at a fixed state without condensation, the forward elimination of a new right-hand side
-through a spring's condensed factor, the implicit-function solve of one parameter, and the
-element forces at a state moved along a state derivative.
+"""Compiled kernels of the design sensitivities (numba, cached on disk): the forward
+elimination of a new right-hand side through a spring's condensed factor, the
+implicit-function solve of one parameter, the residual of every spring at a fixed state
+without its tangent (accumulated with a stencil weight), and the exact derivative of the
+element forces along a state derivative.
 
 They reuse the beam kernels (:mod:`inwheel.beam.kernels`) and their argument structure
-(``Spring``, ``State``, ``Work``); nothing here changes the solver's own kernels.
+(``Spring``, ``State``, ``Work``); the element kinematics of :func:`wheel_forces` and
+:func:`forces_derivative` are those of :func:`inwheel.beam.kernels.element_response` (the
+finite-difference tests of the sensitivities hold them to it); nothing here changes the
+solver's own kernels.
 """
 
 from __future__ import annotations
@@ -16,27 +20,10 @@ from numba import njit
 
 from inwheel.beam.kernels import (
     BAND,
-    State,
+    _wrap,
     back_substitute,
-    element_response,
     end_nodes,
-    spring_system,
-    update_state,
 )
-
-
-@njit(cache=True, error_model="numpy", boundscheck=False)
-def wheel_residual(spring, betas, state, work):
-    """Every spring's residual ``work.rhs[k]`` = −f_int (reduced DOF order, spring frame) and
-    element forces ``work.fl[k]`` at ``state`` (nothing is condensed)."""
-    H = state.H
-    h = np.zeros(3)
-    for k in range(betas.shape[0]):
-        cb, sb = math.cos(betas[k]), math.sin(betas[k])
-        h[0] = cb * H[0] + sb * H[1]
-        h[1] = -sb * H[0] + cb * H[1]
-        h[2] = H[2]
-        spring_system(spring, state, work, k, h)
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
@@ -121,27 +108,174 @@ def ift_solve(betas, A0, Kg, G, Q, pres, X, dH, drg):
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
-def moved_forces(spring, betas, state, X, dH, t, fe, Ke, fl):
-    """Element forces ``fl`` (N, n, 3) of model ``spring`` at the state moved by ``t`` along
-    the state derivative (``X`` (N, m) per spring, ``dH`` (3,) the hub's); ``state`` is
-    copied, not changed. ``fe``/``Ke``: scratch (n, 6) and (n, 6, 6)."""
+def wheel_forces(spring, betas, state, wt, rhs, fl):
+    """``rhs`` (N, m) += wt · (−f_int) and ``fl`` (N, n, 3) += wt · the local element forces
+    (N, M1, M2) of every spring of model ``spring`` at ``state``: the residual of
+    :func:`inwheel.beam.kernels.spring_system` (same kinematics, same reduced DOF order)
+    without its tangent. The end nodes of ``state.d`` are set from their masters (for this
+    model); nothing else of ``state`` changes."""
     nk = betas.shape[0]
-    d = state.d.copy()
-    phi_r = state.phi_r.copy()
-    phi_h = state.phi_h.copy()
-    H = state.H + t * dH
-    moved = State(d, phi_r, phi_h, H)
-    m = X.shape[1]
-    x = np.zeros(m)
+    n = spring.L0.shape[0]
+    X0, L0, c0, s0 = spring.X0, spring.L0, spring.c0, spring.s0
+    ka, kb11, kb12 = spring.ka, spring.kb11, spring.kb12
+    a_r, a_h, P_h, Xc = spring.a_r, spring.a_h, spring.P_h, spring.Xc
+    rim_rev, hub_rev = spring.rim_rev, spring.hub_rev
+    orr = 1 if rim_rev else 0
+    hb = orr + 3 * (n - 1)
+    H = state.H
     h = np.zeros(3)
+    fe = np.zeros(6)
     for k in range(nk):
-        for i in range(m):
-            x[i] = t * X[k, i]
-        update_state(spring, moved, k, x)
         cb, sb = math.cos(betas[k]), math.sin(betas[k])
         h[0] = cb * H[0] + sb * H[1]
         h[1] = -sb * H[0] + cb * H[1]
         h[2] = H[2]
-        end_nodes(spring, d[k], phi_r[k], phi_h[k], h)
-        element_response(spring.X0, spring.L0, spring.c0, spring.s0, spring.ka, spring.kb11,
-                         spring.kb12, d[k], fe, Ke, fl[k])
+        d = state.d[k]
+        phi_r, phi_h = state.phi_r[k], state.phi_h[k]
+        end_nodes(spring, d, phi_r, phi_h, h)
+        r = rhs[k]
+        for e in range(n):
+            X21 = X0[e + 1, 0] - X0[e, 0]
+            Y21 = X0[e + 1, 1] - X0[e, 1]
+            du = d[e + 1, 0] - d[e, 0]
+            dv = d[e + 1, 1] - d[e, 1]
+            dx = X21 + du
+            dy = Y21 + dv
+            ln = math.sqrt(dx * dx + dy * dy)
+            c = dx / ln
+            s = dy / ln
+            alpha = math.atan2(c0[e] * dv - s0[e] * du, L0[e] + c0[e] * du + s0[e] * dv)
+            th1 = _wrap(d[e, 2] - alpha)
+            th2 = _wrap(d[e + 1, 2] - alpha)
+            ul = (2.0 * (X21 * du + Y21 * dv) + du * du + dv * dv) / (ln + L0[e])
+            N = ka[e] * ul
+            M1 = kb11[e] * th1 + kb12[e] * th2
+            M2 = kb12[e] * th1 + kb11[e] * th2
+            fl[k, e, 0] += wt * N
+            fl[k, e, 1] += wt * M1
+            fl[k, e, 2] += wt * M2
+            fz = (M1 + M2) / ln
+            fe[0] = wt * (-N * c - fz * s)
+            fe[1] = wt * (-N * s + fz * c)
+            fe[2] = wt * M1
+            fe[3] = -fe[0]
+            fe[4] = -fe[1]
+            fe[5] = wt * M2
+            # node e (slots 0-2)
+            if e == 0:
+                if rim_rev:
+                    cp, sp = math.cos(phi_r), math.sin(phi_r)
+                    r[0] -= ((-sp * a_r[0] - cp * a_r[1]) * fe[0]
+                             + (cp * a_r[0] - sp * a_r[1]) * fe[1] + fe[2])
+            else:
+                base = orr + 3 * (e - 1)
+                r[base] -= fe[0]
+                r[base + 1] -= fe[1]
+                r[base + 2] -= fe[2]
+            # node e+1 (slots 3-5)
+            if e + 1 == n:
+                cq, sq = math.cos(h[2]), math.sin(h[2])
+                if hub_rev:
+                    cp, sp = math.cos(phi_h), math.sin(phi_h)
+                    r[hb] -= ((-sp * a_h[0] - cp * a_h[1]) * fe[3]
+                              + (cp * a_h[0] - sp * a_h[1]) * fe[4] + fe[5])
+                    px, py = P_h[0], P_h[1]
+                    off = hb + 1
+                    rot = 0.0
+                else:
+                    px, py = Xc[0], Xc[1]
+                    off = hb
+                    rot = 1.0
+                r[off] -= fe[3]
+                r[off + 1] -= fe[4]
+                r[off + 2] -= ((-sq * px - cq * py) * fe[3] + (cq * px - sq * py) * fe[4]
+                               + rot * fe[5])
+            else:
+                base = orr + 3 * e
+                r[base] -= fe[3]
+                r[base + 1] -= fe[4]
+                r[base + 2] -= fe[5]
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def forces_derivative(spring, betas, state, X, dH, dfl):
+    """``dfl`` (N, n, 3) = ∂fl/∂u · du/dp: the derivative of every spring's local element
+    forces (N, M1, M2) at ``state`` along the state derivative (``X`` (N, m) per spring in
+    the reduced DOF order, ``dH`` (3,) the hub's, global), by the exact linearization of the
+    kinematics of :func:`inwheel.beam.kernels.element_response` and of the end nodes'
+    dependence on their masters (:func:`inwheel.beam.kernels.end_nodes`). ``state`` is
+    not changed."""
+    nk = betas.shape[0]
+    n = spring.L0.shape[0]
+    X0, L0, c0, s0 = spring.X0, spring.L0, spring.c0, spring.s0
+    ka, kb11, kb12 = spring.ka, spring.kb11, spring.kb12
+    a_r, a_h, P_h, Xc = spring.a_r, spring.a_h, spring.P_h, spring.Xc
+    rim_rev, hub_rev = spring.rim_rev, spring.hub_rev
+    orr = 1 if rim_rev else 0
+    hb = orr + 3 * (n - 1)
+    H = state.H
+    h = np.zeros(3)
+    dh = np.zeros(3)
+    d = np.zeros((n + 1, 3))
+    dd = np.zeros((n + 1, 3))
+    for k in range(nk):
+        cb, sb = math.cos(betas[k]), math.sin(betas[k])
+        h[0] = cb * H[0] + sb * H[1]
+        h[1] = -sb * H[0] + cb * H[1]
+        h[2] = H[2]
+        dh[0] = cb * dH[0] + sb * dH[1]
+        dh[1] = -sb * dH[0] + cb * dH[1]
+        dh[2] = dH[2]
+        d[:, :] = state.d[k]
+        phi_r, phi_h = state.phi_r[k], state.phi_h[k]
+        end_nodes(spring, d, phi_r, phi_h, h)
+        for node in range(1, n):
+            for q in range(3):
+                dd[node, q] = X[k, orr + 3 * (node - 1) + q]
+        if rim_rev:
+            cp, sp = math.cos(phi_r), math.sin(phi_r)
+            w = X[k, 0]
+            dd[0, 0] = (-sp * a_r[0] - cp * a_r[1]) * w
+            dd[0, 1] = (cp * a_r[0] - sp * a_r[1]) * w
+            dd[0, 2] = w
+        else:
+            dd[0, 0] = 0.0
+            dd[0, 1] = 0.0
+            dd[0, 2] = 0.0
+        cq, sq = math.cos(h[2]), math.sin(h[2])
+        if hub_rev:
+            cp, sp = math.cos(phi_h), math.sin(phi_h)
+            w = X[k, hb]
+            px, py = P_h[0], P_h[1]
+            dd[n, 0] = dh[0] + (-sq * px - cq * py) * dh[2] + (-sp * a_h[0] - cp * a_h[1]) * w
+            dd[n, 1] = dh[1] + (cq * px - sq * py) * dh[2] + (cp * a_h[0] - sp * a_h[1]) * w
+            dd[n, 2] = w
+        else:
+            px, py = Xc[0], Xc[1]
+            dd[n, 0] = dh[0] + (-sq * px - cq * py) * dh[2]
+            dd[n, 1] = dh[1] + (cq * px - sq * py) * dh[2]
+            dd[n, 2] = dh[2]
+        for e in range(n):
+            X21 = X0[e + 1, 0] - X0[e, 0]
+            Y21 = X0[e + 1, 1] - X0[e, 1]
+            du = d[e + 1, 0] - d[e, 0]
+            dv = d[e + 1, 1] - d[e, 1]
+            ddu = dd[e + 1, 0] - dd[e, 0]
+            ddv = dd[e + 1, 1] - dd[e, 1]
+            dx = X21 + du
+            dy = Y21 + dv
+            ln = math.sqrt(dx * dx + dy * dy)
+            dln = (dx * ddu + dy * ddv) / ln
+            num = 2.0 * (X21 * du + Y21 * dv) + du * du + dv * dv
+            den = ln + L0[e]
+            dul = 2.0 * (dx * ddu + dy * ddv) / den - num * dln / (den * den)
+            A = c0[e] * dv - s0[e] * du
+            B = L0[e] + c0[e] * du + s0[e] * dv
+            dA = c0[e] * ddv - s0[e] * ddu
+            dB = c0[e] * ddu + s0[e] * ddv
+            dalpha = (B * dA - A * dB) / (A * A + B * B)
+            dth1 = dd[e, 2] - dalpha
+            dth2 = dd[e + 1, 2] - dalpha
+            dfl[k, e, 0] = ka[e] * dul
+            dfl[k, e, 1] = kb11[e] * dth1 + kb12[e] * dth2
+            dfl[k, e, 2] = kb12[e] * dth1 + kb11[e] * dth2
