@@ -17,6 +17,7 @@ EI₀ → EI₀ L₀ / (L₀ + ΔL), the same end rotation under the end moment.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from functools import cached_property
 
@@ -140,11 +141,17 @@ def winkler_factor(curvature: FloatArray, height: FloatArray) -> FloatArray:
     # difference 2 atanh y − 2y = 2 Σ_{k≥1} y^{2k+1}/(2k+1) without cancellation for y < ½
     diff = np.zeros_like(y)
     yk = y.copy()
-    for k in range(1, 40):
+    series = y < 0.5
+    # term k over the sum is below y^(2k−2): the terms after y^(2k−2) < 1e-17 no longer
+    # change it (a dozen terms for H/R < 0.4 instead of 39)
+    ymax = float(np.max(y, where=series, initial=0.0))
+    terms = 39 if ymax >= 0.5 else min(39, 2 + int(17.0 / max(-2.0 * math.log10(ymax), 1e-3))
+                                       if ymax > 0.0 else 1)
+    for k in range(1, terms + 1):
         yk = yk * y * y
         diff += 2.0 * yk / (2 * k + 1)
     at2 = 2.0 * np.arctanh(y)
-    diff = np.where(y < 0.5, diff, at2 - x)
+    diff = np.where(series, diff, at2 - x)
     with np.errstate(invalid="ignore", divide="ignore"):
         e = diff / at2
         rn = 1.0 - e

@@ -258,6 +258,42 @@ def stiffness_derivative(base: BeamModel,
     return base.spring._replace(ka=d[0] / h, kb11=d[1] / h, kb12=d[2] / h)
 
 
+def stress_coefficients(model: BeamModel) -> tuple[FloatArray, FloatArray]:
+    """(a, w), each (n, 2): the element-end stress is a·|N| + w·|M| at each end
+    (:func:`inwheel.solvers.beam.element_stress`, read off it with unit forces)."""
+    from inwheel.solvers.beam import element_stress
+
+    n = model.n_elements
+    unit_n, unit_m = np.zeros((n, 3)), np.zeros((n, 3))
+    unit_n[:, 0] = 1.0
+    unit_m[:, 1:] = 1.0
+    return element_stress(model, unit_n), element_stress(model, unit_m)
+
+
+@dataclass(frozen=True)
+class StressStencil:
+    """The stress coefficients (:func:`stress_coefficients`) of the base model, ``a``/``w``,
+    and their derivative along one perturbation, ``da``/``dw`` (the stencil of the models'
+    coefficients: the change of the section H, B and of the curved-bar factor)."""
+
+    a: FloatArray
+    w: FloatArray
+    da: FloatArray
+    dw: FloatArray
+
+    @classmethod
+    def of(cls, base: BeamModel, stencil: Sequence[tuple[float, BeamModel, float]],
+           h: float, coefficients: tuple[FloatArray, FloatArray] | None = None
+           ) -> StressStencil:
+        a, w = coefficients or stress_coefficients(base)
+        da, dw = np.zeros_like(a), np.zeros_like(w)
+        for t, m, wt in stencil:
+            at, wt_ = (a, w) if t == 0.0 else stress_coefficients(m)
+            da += wt * at
+            dw += wt * wt_
+        return cls(a, w, da / h, dw / h)
+
+
 # ------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class StateDerivative:
@@ -291,13 +327,25 @@ class AngleFactor:
         # the state the residuals are taken at: only its end nodes are written (from their
         # masters, for each model in turn), so one copy serves every residual
         self.fixed = self._copy()
+        # the node stress is the larger of its two element ends: which one, per node
+        fl = sol.element_forces
+        a, w = stress_coefficients(model)
+        N, M = fl[..., :1], fl[..., 1:]
+        se = a * np.abs(N) + w * np.abs(M)
+        self.first_end = np.ascontiguousarray(np.concatenate(
+            [np.ones(fl.shape[:1] + (1,), dtype=bool), se[:, 1:, 0] >= se[:, :-1, 1]], axis=1))
+        self.sa = np.ascontiguousarray(a * np.sign(N))
+        self.sw = np.ascontiguousarray(w * np.sign(M))
+        self.absN = np.ascontiguousarray(np.abs(fl[..., 0]))
+        self.absM = np.ascontiguousarray(np.abs(M))
 
     def _copy(self) -> kernels.State:
         st = self.state
         return kernels.State(st.d.copy(), st.phi_r.copy(), st.phi_h.copy(), st.H.copy())
 
     def derivative(self, stencil: Sequence[tuple[float, BeamModel, float]],
-                   h: float, dspring: kernels.Spring | None = None) -> StateDerivative:
+                   h: float, dspring: kernels.Spring | None = None,
+                   stress: StressStencil | None = None) -> StateDerivative:
         """The derivative along the stencil (offset t, model at p + t·h, weight); with
         ``dspring`` (:func:`stiffness_derivative`, a change of the section only) ∂(−f_int)/∂p
         and ∂fl/∂p are its residual at the base state, exactly.
@@ -305,11 +353,12 @@ class AngleFactor:
         The element forces' derivative is dfl = ∂fl/∂p (the same stencil of the residual
         evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (the exact linearization of
         the base model's element kinematics along the state derivative,
-        :func:`_kernels.forces_derivative`); the node stresses' derivative is the
-        stencil of σ(model at p + t·h, fl + t·h·dfl), which carries the section's own change
-        (H, B)."""
-        from inwheel.solvers.beam import node_stress
-
+        :func:`_kernels.forces_derivative`). The element-end stress a·|N| + w·|M| has the
+        derivative a·sgn(N)·dN + da·|N| + w·sgn(M)·dM + dw·|M| (``stress``, the
+        coefficients' stencil, which carries the section's own change H, B), and a node's
+        that of its larger end."""
+        if stress is None:
+            stress = StressStencil.of(self.model, stencil, h)
         fl0 = self.sol.element_forces
         G = np.zeros((self.betas.shape[0], self.model.n_dofs))
         dfl_p = np.zeros_like(fl0)
@@ -325,14 +374,12 @@ class AngleFactor:
         _sk.ift_solve(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
         dz = self.Q.T @ dH
         dzf = -self.Q.T @ (drg - Kg @ dH)
-        dfl = np.empty_like(fl0)
+        dfl = dfl_p  # += ∂fl/∂u·du/dp
         _sk.forces_derivative(self.model.spring, self.betas, self.state, X, dH, dfl)
-        dfl += dfl_p
-        dsig = np.zeros((fl0.shape[0], fl0.shape[1] + 1))
-        for t, mdl, wt in stencil:
-            m_t = self.model if t == 0.0 else mdl
-            dsig += wt * node_stress(m_t, fl0 + (t * h) * dfl)
-        return StateDerivative(X, dH, dz, dzf, dsig / h)
+        dsig = np.empty((fl0.shape[0], fl0.shape[1] + 1))
+        _sk.node_stress_derivative(self.sa, self.absN, self.sw, self.absM, stress.da,
+                                   stress.dw, self.first_end, dfl, dsig)
+        return StateDerivative(X, dH, dz, dzf, dsig)
 
 
 # ------------------------------------------------------------------------------------------
@@ -451,6 +498,7 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
     base_volume = springs_volume(p.geometry.spoke, p.design.wheel.n_spokes)
     nsp = p.design.wheel.n_spokes
     frames = BaseFrame(p.geometry.spoke, model.n_elements)
+    coefficients = stress_coefficients(model)
     for pert in perturbations:
         points, one_sided = _model_stencil(pert, p, frames)
         stencil: list[tuple[float, BeamModel, float]] = []
@@ -460,9 +508,10 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
             dvol += wt * (base_volume if spk is None else springs_volume(spk, nsp))
         volumes.append(dvol / pert.h)
         dspring = stiffness_derivative(model, stencil, pert.h)
+        stress = StressStencil.of(model, stencil, pert.h, coefficients)
         dK, dtr, dsig = [], [], []
         for f, s in zip(factors, sols, strict=True):
-            der = f.derivative(stencil, pert.h, dspring)
+            der = f.derivative(stencil, pert.h, dspring, stress)
             a, F = float(s.z[0]), float(s.z_force[0])
             dK.append((der.dzf[0] * a - F * der.dz[0]) / a**2)
             dtr.append(der.dz[0])

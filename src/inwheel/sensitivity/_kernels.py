@@ -199,7 +199,7 @@ def wheel_forces(spring, betas, state, wt, rhs, fl):
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
 def forces_derivative(spring, betas, state, X, dH, dfl):
-    """``dfl`` (N, n, 3) = ∂fl/∂u · du/dp: the derivative of every spring's local element
+    """``dfl`` (N, n, 3) += ∂fl/∂u · du/dp: the derivative of every spring's local element
     forces (N, M1, M2) at ``state`` along the state derivative (``X`` (N, m) per spring in
     the reduced DOF order, ``dH`` (3,) the hub's, global), by the exact linearization of the
     kinematics of :func:`inwheel.beam.kernels.element_response` and of the end nodes'
@@ -276,6 +276,29 @@ def forces_derivative(spring, betas, state, X, dH, dfl):
             dalpha = (B * dA - A * dB) / (A * A + B * B)
             dth1 = dd[e, 2] - dalpha
             dth2 = dd[e + 1, 2] - dalpha
-            dfl[k, e, 0] = ka[e] * dul
-            dfl[k, e, 1] = kb11[e] * dth1 + kb12[e] * dth2
-            dfl[k, e, 2] = kb12[e] * dth1 + kb11[e] * dth2
+            dfl[k, e, 0] += ka[e] * dul
+            dfl[k, e, 1] += kb11[e] * dth1 + kb12[e] * dth2
+            dfl[k, e, 2] += kb12[e] * dth1 + kb11[e] * dth2
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def node_stress_derivative(sa, absN, sw, absM, da, dw, first_end, dfl, dsig):
+    """``dsig`` (N, n+1): the derivative of the node stresses along one perturbation. The
+    element-end stress is a·|N| + w·|M| (end 1 with M1, end 2 with M2), so its derivative
+    is a·sgn(N)·dN + da·|N| + w·sgn(M)·dM + dw·|M|; a node's is that of the end that is the
+    larger at the base (``first_end``: element e's first end at node e, else element
+    e−1's second end). ``sa`` = a·sgn(N), ``sw`` = w·sgn(M) (N, n, 2), ``absN`` (N, n),
+    ``absM`` (N, n, 2) at the base; ``da``/``dw`` (n, 2) the coefficients' derivative;
+    ``dfl`` (N, n, 3) the local forces' derivative."""
+    nk, n = absN.shape[0], absN.shape[1]
+    for k in range(nk):
+        prev = 0.0
+        for e in range(n):
+            dN = dfl[k, e, 0]
+            d1 = (sa[k, e, 0] * dN + da[e, 0] * absN[k, e]
+                  + sw[k, e, 0] * dfl[k, e, 1] + dw[e, 0] * absM[k, e, 0])
+            d2 = (sa[k, e, 1] * dN + da[e, 1] * absN[k, e]
+                  + sw[k, e, 1] * dfl[k, e, 2] + dw[e, 1] * absM[k, e, 1])
+            dsig[k, e] = d1 if (e == 0 or first_end[k, e]) else prev
+            prev = d2
+        dsig[k, n] = prev
