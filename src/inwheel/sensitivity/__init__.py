@@ -346,40 +346,59 @@ class AngleFactor:
     def derivative(self, stencil: Sequence[tuple[float, BeamModel, float]],
                    h: float, dspring: kernels.Spring | None = None,
                    stress: StressStencil | None = None) -> StateDerivative:
-        """The derivative along the stencil (offset t, model at p + t·h, weight); with
-        ``dspring`` (:func:`stiffness_derivative`, a change of the section only) ∂(−f_int)/∂p
-        and ∂fl/∂p are its residual at the base state, exactly.
+        """The derivative along one stencil (offset t, model at p + t·h, weight): see
+        :meth:`derivatives`."""
+        st = stress or StressStencil.of(self.model, stencil, h)
+        return self.derivatives([Direction(list(stencil), h, dspring, st)])[0]
 
-        The element forces' derivative is dfl = ∂fl/∂p (the same stencil of the residual
-        evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (the exact linearization of
-        the base model's element kinematics along the state derivative,
-        :func:`_kernels.forces_derivative`). The element-end stress a·|N| + w·|M| has the
+    def derivatives(self, directions: Sequence[Direction]) -> list[StateDerivative]:
+        """The derivatives along every direction, their right-hand sides solved together.
+
+        ∂(−f_int)/∂p and ∂fl/∂p are the stencil of the residual evaluations at the fixed
+        state, or, with ``dspring`` (:func:`stiffness_derivative`, a change of the section
+        only), its residual at the base state, exactly. The element forces' derivative is
+        dfl = ∂fl/∂p + ∂fl/∂u·du/dp, the second term by the exact linearization of the base
+        model's element kinematics along the state derivative
+        (:func:`_kernels.forces_derivative`). The element-end stress a·|N| + w·|M| has the
         derivative a·sgn(N)·dN + da·|N| + w·sgn(M)·dM + dw·|M| (``stress``, the
         coefficients' stencil, which carries the section's own change H, B), and a node's
         that of its larger end."""
-        if stress is None:
-            stress = StressStencil.of(self.model, stencil, h)
         fl0 = self.sol.element_forces
-        G = np.zeros((self.betas.shape[0], self.model.n_dofs))
-        dfl_p = np.zeros_like(fl0)
-        if dspring is not None:
-            _sk.wheel_forces(dspring, self.betas, self.fixed, 1.0, G, dfl_p)
-        else:
-            for t, mdl, wt in stencil:
+        n_dir = len(directions)
+        G = np.zeros((n_dir, self.betas.shape[0], self.model.n_dofs))
+        dfl = np.zeros((n_dir,) + fl0.shape)
+        for i, d in enumerate(directions):
+            if d.dspring is not None:
+                _sk.wheel_forces(d.dspring, self.betas, self.fixed, 1.0, G[i], dfl[i])
+                continue
+            for t, mdl, wt in d.stencil:
                 _sk.wheel_forces((self.model if t == 0.0 else mdl).spring, self.betas,
-                                 self.fixed, wt / h, G, dfl_p)
+                                 self.fixed, wt / d.h, G[i], dfl[i])
         X = np.zeros_like(G)
-        dH, drg = np.zeros(3), np.zeros(3)
+        dH, drg = np.zeros((n_dir, 3)), np.zeros((n_dir, 3))
         Kg = self.work.Kg
-        _sk.ift_solve(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
-        dz = self.Q.T @ dH
-        dzf = -self.Q.T @ (drg - Kg @ dH)
-        dfl = dfl_p  # += ∂fl/∂u·du/dp
-        _sk.forces_derivative(self.model.spring, self.betas, self.state, X, dH, dfl)
-        dsig = np.empty((fl0.shape[0], fl0.shape[1] + 1))
-        _sk.node_stress_derivative(self.sa, self.absN, self.sw, self.absM, stress.da,
-                                   stress.dw, self.first_end, dfl, dsig)
-        return StateDerivative(X, dH, dz, dzf, dsig)
+        _sk.ift_solve_many(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
+        dz = dH @ self.Q                       # Qᵀ dH per direction
+        dzf = -(drg - dH @ Kg.T) @ self.Q      # −Qᵀ (drg − Kg dH)
+        _sk.forces_derivative_many(self.model.spring, self.betas, self.state, X, dH, dfl)
+        da = np.stack([d.stress.da for d in directions])
+        dw = np.stack([d.stress.dw for d in directions])
+        dsig = np.empty((n_dir, fl0.shape[0], fl0.shape[1] + 1))
+        _sk.node_stress_derivative_many(self.sa, self.absN, self.sw, self.absM, da, dw,
+                                        self.first_end, dfl, dsig)
+        return [StateDerivative(X[i], dH[i], dz[i], dzf[i], dsig[i]) for i in range(n_dir)]
+
+
+@dataclass(frozen=True)
+class Direction:
+    """One direction of differentiation, ready for :meth:`AngleFactor.derivatives`: the
+    stencil (offset t, model at p + t·h, weight), the step ``h``, the stiffness derivative
+    of a section-only change (``dspring``, else None) and the stress coefficients' stencil."""
+
+    stencil: list[tuple[float, BeamModel, float]]
+    h: float
+    dspring: kernels.Spring | None
+    stress: StressStencil
 
 
 # ------------------------------------------------------------------------------------------
@@ -499,6 +518,8 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
     nsp = p.design.wheel.n_spokes
     frames = BaseFrame(p.geometry.spoke, model.n_elements)
     coefficients = stress_coefficients(model)
+    directions: list[Direction] = []
+    sides: list[bool] = []
     for pert in perturbations:
         points, one_sided = _model_stencil(pert, p, frames)
         stencil: list[tuple[float, BeamModel, float]] = []
@@ -507,11 +528,15 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
             stencil.append((t, model if mdl is None else mdl, wt))
             dvol += wt * (base_volume if spk is None else springs_volume(spk, nsp))
         volumes.append(dvol / pert.h)
-        dspring = stiffness_derivative(model, stencil, pert.h)
-        stress = StressStencil.of(model, stencil, pert.h, coefficients)
+        directions.append(Direction(stencil, pert.h,
+                                    stiffness_derivative(model, stencil, pert.h),
+                                    StressStencil.of(model, stencil, pert.h, coefficients)))
+        sides.append(one_sided)
+    per_angle = [f.derivatives(directions) if directions else [] for f in factors]
+    for j, (pert, one_sided) in enumerate(zip(perturbations, sides, strict=True)):
         dK, dtr, dsig = [], [], []
-        for f, s in zip(factors, sols, strict=True):
-            der = f.derivative(stencil, pert.h, dspring, stress)
+        for ders, s in zip(per_angle, sols, strict=True):
+            der = ders[j]
             a, F = float(s.z[0]), float(s.z_force[0])
             dK.append((der.dzf[0] * a - F * der.dz[0]) / a**2)
             dtr.append(der.dz[0])

@@ -302,3 +302,27 @@ def node_stress_derivative(sa, absN, sw, absM, da, dw, first_end, dfl, dsig):
             dsig[k, e] = d1 if (e == 0 or first_end[k, e]) else prev
             prev = d2
         dsig[k, n] = prev
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def ift_solve_many(betas, A0, Kg, G, Q, pres, X, dH, drg):
+    """:func:`ift_solve` for P right-hand sides: ``G``/``X`` (P, N, m), ``dH``/``drg``
+    (P, 3)."""
+    for i in range(G.shape[0]):
+        ift_solve(betas, A0, Kg, G[i], Q, pres, X[i], dH[i], drg[i])
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def forces_derivative_many(spring, betas, state, X, dH, dfl):
+    """:func:`forces_derivative` for P state derivatives: ``X`` (P, N, m), ``dH`` (P, 3),
+    ``dfl`` (P, N, n, 3)."""
+    for i in range(X.shape[0]):
+        forces_derivative(spring, betas, state, X[i], dH[i], dfl[i])
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
+def node_stress_derivative_many(sa, absN, sw, absM, da, dw, first_end, dfl, dsig):
+    """:func:`node_stress_derivative` for P perturbations: ``da``/``dw`` (P, n, 2),
+    ``dfl`` (P, N, n, 3), ``dsig`` (P, N, n+1)."""
+    for i in range(dfl.shape[0]):
+        node_stress_derivative(sa, absN, sw, absM, da[i], dw[i], first_end, dfl[i], dsig[i])
