@@ -312,7 +312,8 @@ class AngleFactor:
     """One converged load angle, ready for right-hand sides: the base state and every
     spring's condensed factor at it."""
 
-    def __init__(self, model: BeamModel, betas: FloatArray, sol: HubSolution) -> None:
+    def __init__(self, model: BeamModel, betas: FloatArray, sol: HubSolution,
+                 coefficients: tuple[FloatArray, FloatArray] | None = None) -> None:
         self.model, self.betas, self.sol = model, betas, sol
         nk, n = sol.d.shape[0], model.n_elements
         self.state = kernels.State(np.ascontiguousarray(sol.d),
@@ -329,7 +330,7 @@ class AngleFactor:
         self.fixed = self._copy()
         # the node stress is the larger of its two element ends: which one, per node
         fl = sol.element_forces
-        a, w = stress_coefficients(model)
+        a, w = coefficients or stress_coefficients(model)
         N, M = fl[..., :1], fl[..., 1:]
         se = a * np.abs(N) + w * np.abs(M)
         self.first_end = np.ascontiguousarray(np.concatenate(
@@ -500,7 +501,8 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
 
     model = p.model
     betas = p.geometry.spoke_angles()
-    factors = [AngleFactor(model, betas, s) for s in sols]
+    coefficients = stress_coefficients(model)
+    factors = [AngleFactor(model, betas, s, coefficients) for s in sols]
     sigma = [node_stress(model, s.element_forces) for s in sols]
     peaks = [float(sg.max()) for sg in sigma]
     ia = int(np.argmax(peaks))
@@ -517,7 +519,6 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
     base_volume = springs_volume(p.geometry.spoke, p.design.wheel.n_spokes)
     nsp = p.design.wheel.n_spokes
     frames = BaseFrame(p.geometry.spoke, model.n_elements)
-    coefficients = stress_coefficients(model)
     directions: list[Direction] = []
     sides: list[bool] = []
     for pert in perturbations:
