@@ -141,14 +141,20 @@ class Spline:
         return t.reshape(np.shape(s))
 
     @cached_property
-    def scan(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """(t, points, arc length, unit tangent) at :data:`SCAN` parameters equally spaced
-        over the curve, shapes (SCAN,), (SCAN, 2), (SCAN,), (SCAN, 2): computed once per
-        spline (a spring's clamp search reads them)."""
+    def scan(self) -> tuple[FloatArray, FloatArray]:
+        """(t, points) at :data:`SCAN` parameters equally spaced over the curve, shapes
+        (SCAN,) and (SCAN, 2): computed once per spline (a spring's clamp search reads
+        them)."""
         t = np.linspace(0.0, float(self.knots[-1]), SCAN)
+        return t, self(t)
+
+    @cached_property
+    def scan_frame(self) -> tuple[FloatArray, FloatArray]:
+        """(arc length, unit tangent) at the :attr:`scan` parameters, shapes (SCAN,) and
+        (SCAN, 2), computed once per spline."""
+        t = self.scan[0]
         d1 = self(t, 1)
-        return (t, self(t), self.arclength(t),
-                d1 / np.linalg.norm(d1, axis=1, keepdims=True))
+        return self.arclength(t), d1 / np.linalg.norm(d1, axis=1, keepdims=True)
 
     # -- arc-length space ------------------------------------------------------------------
     def point_at(self, s: ArrayLike) -> FloatArray:

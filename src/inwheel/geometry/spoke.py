@@ -186,7 +186,7 @@ def build_spoke(design: Design, centerline: Spline | None = None) -> Spoke:
     fr_dp = float(spline.arclength(spline.knots[dom])) / total
     law = HeightLaw(design.spoke.heights.resolved(), fr_dp)
     j, w = design.joints, design.wheel
-    tt, xy, s_all, d1 = spline.scan
+    tt, xy = spline.scan
     k1, k3 = pts[0], pts[-1]
     origin = np.zeros(2)
 
@@ -220,6 +220,7 @@ def build_spoke(design: Design, centerline: Spline | None = None) -> Spoke:
         keypoint, where the gap between the near fibre (centerline ± H/2 along the normal,
         the one nearer the body) and the body circle first exceeds ``wedge_gap`` × H; the
         rim body is outside (``outer``), the hub body inside its circle."""
+        s_all, d1 = spline.scan_frame
         c = xy
         nrm = np.stack([-d1[:, 1], d1[:, 0]], axis=1)
         h = 0.5 * law(s_all / total)[:, None]

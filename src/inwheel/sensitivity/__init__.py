@@ -4,25 +4,38 @@ and the derivative of the peak stress, for the continuous design fields.
 Method (docs/sensitivities.md): at the converged equilibrium R(u, p) = 0 of every load angle,
 the implicit function theorem gives du/dp = K_T⁻¹ ∂R/∂p with the wheel's own tangent K_T,
 factored once per angle spring by spring and condensed on the hub exactly as the Newton
-solve does (:mod:`inwheel.beam.solve`). ∂R/∂p is the central difference of the *residual at
-fixed displacements* between the beam models of p ± h (the geometry is rebuilt, the
-equilibrium is not: a residual costs one assembly, a solve a dozen). The fixed quantities are
-the solver's unknowns: the interior nodal (u, v, θ) of every spring, the pin rotations and
-the hub motion, at the same node numbers (the nodes sit at the same fractions of the
-flexible arc, so the discrete model is a smooth function of p). From du/dp:
+solve does (:mod:`inwheel.beam.solve`); the right-hand sides of every field are solved
+together. ∂R/∂p is the derivative of the *residual at fixed displacements*, the solver's
+unknowns (the interior nodal (u, v, θ) of every spring, the pin rotations and the hub
+motion) at the same node numbers (the nodes sit at the same fractions of the flexible arc,
+so the discrete model is a smooth function of p):
+
+- a change of the section only (heights with revolute or embedded ends, width, modulus)
+  keeps the nodes, and at fixed state the element forces are linear in the local stiffness
+  coefficients (EA/L, the bending pair): ∂R/∂p is *one* residual evaluation with those
+  coefficients replaced by their derivative (the central difference of the section arrays,
+  no difference of residuals);
+- any other field: the central difference of the residual between the beam models of p ± h
+  (the geometry is rebuilt, the equilibrium is not). The heights with a ``fused`` clamp move
+  the clamp points along the same centerline: the spring is rebuilt on the base spline and
+  the mesh nodes are moved along it to first order (:class:`BaseFrame`).
+
+From du/dp:
 
 - K = force / travel along the load at each angle: dK = (dF·a − F·da)/a² with da the travel's
   derivative and dF the condensed hub reaction's (zero for a force load);
+- the element forces' derivative is ∂fl/∂p (from the residual evaluations) + ∂fl/∂u·du/dp
+  (the exact linearization of the element kinematics); the element-end stress a·|N| + w·|M|
+  then has the derivative a·sgn(N)·dN + da·|N| + w·sgn(M)·dM + dw·|M| (da, dw: the section's
+  own change), and a node's stress that of its larger end;
 - the peak stress S = max over angles, springs and nodes: its subgradient at the active node
   (the derivative of the stress at the node that is the maximum), and the derivative of the
   smooth Kreisselmeier–Steinhauser aggregate
   S_KS = S + (S/r) ln Σ exp(r (σ_i/S − 1)) with r = ``ks_parameter`` (default 50; the
-  aggregate overestimates S by at most S ln(n)/r, n the number of stress points); the node
-  stresses' derivatives are the central difference along (p ± h, u ± h du/dp).
+  aggregate overestimates S by at most S ln(n)/r, n the number of stress points).
 
-The cheapest model for each perturbed design is built: a change of the section only (heights,
-width, modulus) keeps the centerline and rebuilds the beam model; any other field rebuilds
-the spring's geometry (no wheel checks: a step of 1e-4 relative does not cross them).
+No wheel checks are made on the perturbed designs (a step of 1e-6 relative does not cross
+them).
 
     >>> from inwheel import load_design, sensitivities
     >>> d = load_design("examples/handtruck_fixed.toml").with_mesh(elements=40)
@@ -458,7 +471,8 @@ class Sensitivities:
                 "max_stress_MPa": float(self.response.max_stress_MPa),
                 "ks_stress_MPa": self.ks_stress_MPa, "ks_parameter": self.ks_parameter,
                 "method": "implicit function theorem on the converged beam equilibrium; "
-                          "residual derivative by central differences at fixed state",
+                          "residual derivative at fixed state: exact for a section-only "
+                          "field, central differences of the rebuilt geometry otherwise",
                 "wall_s": self.wall_s,
                 "fields": [r.to_json() for r in self.rows]}
 
