@@ -276,11 +276,11 @@ def stress_coefficients(model: BeamModel) -> tuple[FloatArray, FloatArray]:
     (:func:`inwheel.solvers.beam.element_stress`, read off it with unit forces)."""
     from inwheel.solvers.beam import element_stress
 
-    n = model.n_elements
-    unit_n, unit_m = np.zeros((n, 3)), np.zeros((n, 3))
-    unit_n[:, 0] = 1.0
-    unit_m[:, 1:] = 1.0
-    return element_stress(model, unit_n), element_stress(model, unit_m)
+    unit = np.zeros((2, model.n_elements, 3))
+    unit[0, :, 0] = 1.0    # N = 1
+    unit[1, :, 1:] = 1.0   # M1 = M2 = 1
+    se = element_stress(model, unit)
+    return se[0], se[1]
 
 
 @dataclass(frozen=True)
