@@ -110,3 +110,18 @@ def test_one_sided_at_a_limit_and_ks_bounds():
     js = t.to_json()
     assert js["fields"][1]["field"] == "spoke.heights.mid"
     assert len(js["fields"][1]["dK_N_per_mm_per_unit"]) == len(t.response.angles_deg)
+
+
+# fields outside DEFAULT_FIELDS whose change keeps the keypoints and moves the clamp points
+# along the same centerline (the moved mesh frame of the sensitivities: the fused clamp's
+# hub body, the revolute pin's radius), and one that changes the centerline's shape only
+EXTRA = {"fixed": ["wheel.hub_body_radius", "spoke.tangent_scale"],
+         "revolute": ["joints.pin_radius", "spoke.tangent_scale"]}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("which", ["fixed", "revolute"])
+@pytest.mark.parametrize("hub", ["locked", "free"])
+def test_sensitivities_clamp_radii(which, hub):
+    worst = _check(which, hub, EXTRA[which])
+    print(which, hub, {k: f"{v:.1e}" for k, v in worst.items()})
