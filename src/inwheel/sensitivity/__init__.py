@@ -334,13 +334,14 @@ class AngleFactor:
                                    np.ascontiguousarray(sol.pin_rotations[:, 1]),
                                    np.ascontiguousarray(sol.hub))
         self.work = kernels.make_work(nk, n, model.n_dofs)
-        kernels.wheel_assemble(model.spring, betas, self._copy(), self.work)
+        # the state the residuals are taken at: the assembly, like every residual, writes
+        # only its end nodes (from their masters, for each model in turn), so one copy
+        # serves them all
+        self.fixed = self._copy()
+        kernels.wheel_assemble(model.spring, betas, self.fixed, self.work)
         c, s = math.cos(sol.load.angle), math.sin(sol.load.angle)
         self.Q = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         self.pres = np.array(sol.load.prescribed, dtype=np.bool_)
-        # the state the residuals are taken at: only its end nodes are written (from their
-        # masters, for each model in turn), so one copy serves every residual
-        self.fixed = self._copy()
         # the node stress is the larger of its two element ends: which one, per node
         fl = sol.element_forces
         a, w = coefficients or stress_coefficients(model)
