@@ -1,8 +1,8 @@
-"""Compiled kernels of the design sensitivities (numba, cached on disk): the forward
-elimination of a new right-hand side through a spring's condensed factor, the
-implicit-function solve of one parameter, the residual of every spring at a fixed state
-without its tangent (accumulated with a stencil weight), and the exact derivative of the
-element forces along a state derivative.
+"""Compiled kernels of the design sensitivities (numba, cached on disk): the residual of every
+spring at a fixed state without its tangent (accumulated with a stencil weight), the
+implicit-function solve of many right-hand sides through the springs' condensed factors, the
+exact derivative of the element forces along a state derivative, and the node stresses'
+derivative.
 
 They reuse the beam kernels (:mod:`inwheel.beam.kernels`) and their argument structure
 (``Spring``, ``State``, ``Work``); the element kinematics of :func:`wheel_forces` and
@@ -21,90 +21,8 @@ from numba import njit
 from inwheel.beam.kernels import (
     BAND,
     _wrap,
-    back_substitute,
     end_nodes,
 )
-
-
-@njit(cache=True, error_model="numpy", boundscheck=False)
-def forward_eliminate(A, b):
-    """Apply the elimination that :func:`inwheel.beam.kernels.condense` left in ``A`` (the
-    factor U in its upper band) to a new right-hand side ``b`` (m,), in place: afterwards
-    b[m−3:] is the condensed hub right-hand side and b[:m−3] what ``back_substitute`` takes."""
-    m = b.shape[0]
-    for i in range(m - 3):
-        inv = 1.0 / A[i, 0]
-        bi = b[i]
-        last = min(m - 1, i + BAND)
-        for r in range(i + 1, last + 1):
-            uir = A[i, r - i]
-            if uir != 0.0:
-                b[r] -= uir * inv * bi
-
-
-@njit(cache=True, error_model="numpy", boundscheck=False)
-def ift_solve(betas, A0, Kg, G, Q, pres, X, dH, drg):
-    """One right-hand side of the implicit-function theorem.
-
-    ``A0`` (N, m, BAND+1): every spring's condensed factor at the converged state; ``Kg``
-    (3, 3): the condensed wheel tangent (global). ``G`` (N, m): ∂(−f_int)/∂p per spring at the
-    fixed state (overwritten by its forward elimination). ``Q``/``pres``: the load frame and
-    the prescribed hub components (their derivative is zero). Writes ``X`` (N, m): every
-    spring's reduced state derivative, ``dH`` (3,): the hub's (global), ``drg`` (3,): the
-    derivative of the condensed residual on the hub, Σ Tᵀ (L G)_hub (global)."""
-    nk = betas.shape[0]
-    m = G.shape[1]
-    drg[:] = 0.0
-    for k in range(nk):
-        forward_eliminate(A0[k], G[k])
-        cb, sb = math.cos(betas[k]), math.sin(betas[k])
-        drg[0] += cb * G[k, m - 3] - sb * G[k, m - 2]
-        drg[1] += sb * G[k, m - 3] + cb * G[k, m - 2]
-        drg[2] += G[k, m - 1]
-    # load frame: Kz dz = Qᵀ drg on the free components, dz = 0 on the prescribed ones
-    Kz = np.zeros((3, 3))
-    for i in range(3):
-        for j in range(3):
-            acc = 0.0
-            for p in range(3):
-                for q in range(3):
-                    acc += Q[p, i] * Kg[p, q] * Q[q, j]
-            Kz[i, j] = acc
-    rz = np.zeros(3)
-    for i in range(3):
-        rz[i] = Q[0, i] * drg[0] + Q[1, i] * drg[1] + Q[2, i] * drg[2]
-    fidx = np.zeros(3, dtype=np.int64)
-    nf = 0
-    for i in range(3):
-        if not pres[i]:
-            fidx[nf] = i
-            nf += 1
-    dz = np.zeros(3)
-    if nf > 0:
-        M = np.zeros((nf, nf))
-        b = np.zeros(nf)
-        dg = 0.0
-        for a in range(nf):
-            b[a] = rz[fidx[a]]
-            for c in range(nf):
-                M[a, c] = Kz[fidx[a], fidx[c]]
-            dg = max(dg, abs(M[a, a]))
-        for a in range(nf):  # the solver's own regularization of a free hub
-            M[a, a] += 1e-12 * dg + 1e-300
-        sol = np.linalg.solve(M, b)
-        for a in range(nf):
-            dz[fidx[a]] = sol[a]
-    for i in range(3):
-        dH[i] = Q[i, 0] * dz[0] + Q[i, 1] * dz[1] + Q[i, 2] * dz[2]
-    dh = np.zeros(3)
-    x = np.zeros(m)
-    for k in range(nk):
-        cb, sb = math.cos(betas[k]), math.sin(betas[k])
-        dh[0] = cb * dH[0] + sb * dH[1]
-        dh[1] = -sb * dH[0] + cb * dH[1]
-        dh[2] = dH[2]
-        back_substitute(A0[k], G[k], dh, x)
-        X[k, :] = x
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
@@ -306,10 +224,86 @@ def node_stress_derivative(sa, absN, sw, absM, da, dw, first_end, dfl, dsig):
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
 def ift_solve_many(betas, A0, Kg, G, Q, pres, X, dH, drg):
-    """:func:`ift_solve` for P right-hand sides: ``G``/``X`` (P, N, m), ``dH``/``drg``
-    (P, 3)."""
-    for i in range(G.shape[0]):
-        ift_solve(betas, A0, Kg, G[i], Q, pres, X[i], dH[i], drg[i])
+    """The implicit-function theorem for P right-hand sides at once.
+
+    ``A0`` (N, m, BAND+1): every spring's condensed factor at the converged state (the
+    elimination :func:`inwheel.beam.kernels.condense` left in its upper band); ``Kg`` (3, 3):
+    the condensed wheel tangent (global). ``G`` (P, N, m): ∂(−f_int)/∂p per right-hand side
+    and spring at the fixed state (overwritten by its forward elimination). ``Q``/``pres``:
+    the load frame and the prescribed hub components (their derivative is zero). Writes
+    ``X`` (P, N, m): every spring's reduced state derivative, ``dH`` (P, 3): the hub's
+    (global), ``drg`` (P, 3): the derivative of the condensed residual on the hub,
+    Σ Tᵀ (L G)_hub (global). Each spring's factor is swept once for all right-hand sides
+    (forward elimination, then back substitution as
+    :func:`inwheel.beam.kernels.back_substitute` does it), and the hub's system on the
+    free components is solved once for all."""
+    n_rhs, nk, m = G.shape[0], G.shape[1], G.shape[2]
+    drg[:, :] = 0.0
+    for k in range(nk):
+        A = A0[k]
+        for i in range(m - 3):
+            inv = 1.0 / A[i, 0]
+            last = min(m - 1, i + BAND)
+            for r in range(i + 1, last + 1):
+                uir = A[i, r - i]
+                if uir != 0.0:
+                    for q in range(n_rhs):
+                        G[q, k, r] -= uir * inv * G[q, k, i]
+        cb, sb = math.cos(betas[k]), math.sin(betas[k])
+        for q in range(n_rhs):
+            drg[q, 0] += cb * G[q, k, m - 3] - sb * G[q, k, m - 2]
+            drg[q, 1] += sb * G[q, k, m - 3] + cb * G[q, k, m - 2]
+            drg[q, 2] += G[q, k, m - 1]
+    # load frame: Kz dz = Qᵀ drg on the free components, dz = 0 on the prescribed ones
+    Kz = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for p in range(3):
+                for q in range(3):
+                    acc += Q[p, i] * Kg[p, q] * Q[q, j]
+            Kz[i, j] = acc
+    fidx = np.zeros(3, dtype=np.int64)
+    nf = 0
+    for i in range(3):
+        if not pres[i]:
+            fidx[nf] = i
+            nf += 1
+    dz = np.zeros((n_rhs, 3))
+    if nf > 0:
+        M = np.zeros((nf, nf))
+        B = np.zeros((nf, n_rhs))
+        dg = 0.0
+        for a in range(nf):
+            for q in range(n_rhs):
+                B[a, q] = (Q[0, fidx[a]] * drg[q, 0] + Q[1, fidx[a]] * drg[q, 1]
+                           + Q[2, fidx[a]] * drg[q, 2])
+            for c in range(nf):
+                M[a, c] = Kz[fidx[a], fidx[c]]
+            dg = max(dg, abs(M[a, a]))
+        for a in range(nf):  # the solver's own regularization of a free hub
+            M[a, a] += 1e-12 * dg + 1e-300
+        sol = np.linalg.solve(M, B)
+        for a in range(nf):
+            for q in range(n_rhs):
+                dz[q, fidx[a]] = sol[a, q]
+    for q in range(n_rhs):
+        for i in range(3):
+            dH[q, i] = Q[i, 0] * dz[q, 0] + Q[i, 1] * dz[q, 1] + Q[i, 2] * dz[q, 2]
+    for k in range(nk):
+        A = A0[k]
+        cb, sb = math.cos(betas[k]), math.sin(betas[k])
+        for q in range(n_rhs):
+            X[q, k, m - 3] = cb * dH[q, 0] + sb * dH[q, 1]
+            X[q, k, m - 2] = -sb * dH[q, 0] + cb * dH[q, 1]
+            X[q, k, m - 1] = dH[q, 2]
+        for i in range(m - 4, -1, -1):
+            last = min(m - 1, i + BAND)
+            for q in range(n_rhs):
+                acc = G[q, k, i]
+                for c in range(i + 1, last + 1):
+                    acc -= A[i, c - i] * X[q, k, c]
+                X[q, k, i] = acc / A[i, 0]
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
