@@ -45,6 +45,7 @@ class BeamModel:
     hub pin, ``P_h`` the hub pin, ``Xc`` = X0[n] (the hub centre is the origin).
     ``bend_factor`` (n+1,) or None: the bending stress's factor at the nodes (the curved
     bar's inner-fibre factor, :func:`winkler_factor`, with ``curved_stress``; None = 1).
+    ``frame``: the :class:`MeshFrame` the nodes came from (None for :func:`from_nodes`).
     ``spring``: the same arrays packed for the compiled kernels (:class:`kernels.Spring`)."""
 
     X0: FloatArray
@@ -68,6 +69,7 @@ class BeamModel:
     P_h: FloatArray
     Xc: FloatArray
     bend_factor: FloatArray | None = None
+    frame: MeshFrame | None = None
 
     @cached_property
     def spring(self) -> Spring:
@@ -220,6 +222,5 @@ def build_beam_model(spoke: Spoke, material: Material, elements: int,
                    rim_revolute=spoke.rim_joint == "revolute",
                    hub_revolute=spoke.hub_joint == "revolute",
                    rim_pin=spoke.rim_pin, hub_pin=spoke.hub_pin)
-    if curved_stress:
-        m = replace(m, bend_factor=winkler_factor(frame.kappa_nodes, h_nodes))
-    return m
+    bend = winkler_factor(frame.kappa_nodes, h_nodes) if curved_stress else None
+    return replace(m, bend_factor=bend, frame=frame)

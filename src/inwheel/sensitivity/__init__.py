@@ -205,8 +205,9 @@ class BaseFrame:
     exact derivative of the nodes' motion (the O(h²) parts of δs cancel), with no arc-length
     inversion per model."""
 
-    def __init__(self, spoke: Spoke, elements: int) -> None:
-        self.frame = f = mesh_frame(spoke, elements)
+    def __init__(self, spoke: Spoke, elements: int, frame: MeshFrame | None = None) -> None:
+        f = frame if frame is not None and frame.t is not None else mesh_frame(spoke, elements)
+        self.frame = f
         assert f.t is not None
         sp = spoke.spline
         d1, d2, d3 = sp(f.t, 1), sp(f.t, 2), sp(f.t, 3)
@@ -536,7 +537,7 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
     volumes: list[float] = []
     base_volume = springs_volume(p.geometry.spoke, p.design.wheel.n_spokes)
     nsp = p.design.wheel.n_spokes
-    frames = BaseFrame(p.geometry.spoke, model.n_elements)
+    frames = BaseFrame(p.geometry.spoke, model.n_elements, model.frame)
     directions: list[Direction] = []
     sides: list[bool] = []
     for pert in perturbations:
