@@ -17,6 +17,7 @@ EI₀ → EI₀ L₀ / (L₀ + ΔL), the same end rotation under the end moment.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from functools import cached_property
 
@@ -44,6 +45,7 @@ class BeamModel:
     hub pin, ``P_h`` the hub pin, ``Xc`` = X0[n] (the hub centre is the origin).
     ``bend_factor`` (n+1,) or None: the bending stress's factor at the nodes (the curved
     bar's inner-fibre factor, :func:`winkler_factor`, with ``curved_stress``; None = 1).
+    ``frame``: the :class:`MeshFrame` the nodes came from (None for :func:`from_nodes`).
     ``spring``: the same arrays packed for the compiled kernels (:class:`kernels.Spring`)."""
 
     X0: FloatArray
@@ -67,6 +69,7 @@ class BeamModel:
     P_h: FloatArray
     Xc: FloatArray
     bend_factor: FloatArray | None = None
+    frame: MeshFrame | None = None
 
     @cached_property
     def spring(self) -> Spring:
@@ -140,11 +143,17 @@ def winkler_factor(curvature: FloatArray, height: FloatArray) -> FloatArray:
     # difference 2 atanh y − 2y = 2 Σ_{k≥1} y^{2k+1}/(2k+1) without cancellation for y < ½
     diff = np.zeros_like(y)
     yk = y.copy()
-    for k in range(1, 40):
+    series = y < 0.5
+    # term k over the sum is below y^(2k−2): the terms after y^(2k−2) < 1e-17 no longer
+    # change it (a dozen terms for H/R < 0.4 instead of 39)
+    ymax = float(np.max(y, where=series, initial=0.0))
+    terms = 39 if ymax >= 0.5 else min(39, 2 + int(17.0 / max(-2.0 * math.log10(ymax), 1e-3))
+                                       if ymax > 0.0 else 1)
+    for k in range(1, terms + 1):
         yk = yk * y * y
         diff += 2.0 * yk / (2 * k + 1)
     at2 = 2.0 * np.arctanh(y)
-    diff = np.where(y < 0.5, diff, at2 - x)
+    diff = np.where(series, diff, at2 - x)
     with np.errstate(invalid="ignore", divide="ignore"):
         e = diff / at2
         rn = 1.0 - e
@@ -153,14 +162,44 @@ def winkler_factor(curvature: FloatArray, height: FloatArray) -> FloatArray:
     return np.where(h > 1e-6, k, 1.0 + h / 3.0)
 
 
+@dataclass(frozen=True)
+class MeshFrame:
+    """Where the nodes of a mesh of the flexible part sit: arc length ``s`` (n+1,), positions
+    ``X0`` (n+1, 2) and the centerline's signed curvature at the nodes ``kappa_nodes``
+    (n+1,) and at the element mid-arcs ``kappa_mid`` (n,), 1/mm. A model whose section alone
+    changes (heights, width, modulus) shares its frame (:func:`build_beam_model`).
+    ``t`` (2n+1,): the centerline parameters of the nodes, then of the mid-arcs (None when
+    the frame was not found on a spline)."""
+
+    s: FloatArray
+    X0: FloatArray
+    kappa_nodes: FloatArray
+    kappa_mid: FloatArray
+    t: FloatArray | None = None
+
+
+def mesh_frame(spoke: Spoke, elements: int) -> MeshFrame:
+    """The :class:`MeshFrame` of ``elements`` equal arcs between the clamp points of
+    ``spoke``, from one arc-length inversion of its centerline."""
+    s = np.linspace(spoke.s_rim, spoke.s_hub, elements + 1)
+    s_mid = 0.5 * (s[:-1] + s[1:])
+    t = spoke.spline.param_at(np.concatenate([s, s_mid]))
+    kappa = spoke.spline.curvature_of_param(t)
+    return MeshFrame(s, spoke.spline(t[:elements + 1]), kappa[:elements + 1],
+                     kappa[elements + 1:], t)
+
+
 def build_beam_model(spoke: Spoke, material: Material, elements: int,
                      shear: bool = True, width: str = "plane",
-                     curved_stress: bool = False) -> BeamModel:
+                     curved_stress: bool = False, frame: MeshFrame | None = None) -> BeamModel:
     """Mesh the flexible part of ``spoke`` with ``elements`` beam elements. ``width``:
     ``plane`` (plane stress) or ``plate`` (the curved strip's width effect, module doc).
-    ``curved_stress``: the fibre stress with the curved bar's inner-fibre factor."""
-    s = np.linspace(spoke.s_rim, spoke.s_hub, elements + 1)
-    X0 = spoke.spline.point_at(s)
+    ``curved_stress``: the fibre stress with the curved bar's inner-fibre factor.
+    ``frame``: the nodes' :class:`MeshFrame` when it is known (same centerline, clamp points
+    and element count); computed otherwise."""
+    if frame is None:
+        frame = mesh_frame(spoke, elements)
+    s, X0 = frame.s, frame.X0
     s_mid = 0.5 * (s[:-1] + s[1:])
     H = spoke.height_at(s_mid)
     B = spoke.width
@@ -169,7 +208,7 @@ def build_beam_model(spoke: Spoke, material: Material, elements: int,
     EI = material.E * B * H**3 / 12.0
     if width == "plate":
         d_end = np.minimum(s_mid - spoke.s_rim, spoke.s_hub - s_mid)
-        EI = EI * plate_factor(spoke.spline.curvature_at(s_mid), B, H, material.nu, d_end)
+        EI = EI * plate_factor(frame.kappa_mid, B, H, material.nu, d_end)
     elif width != "plane":
         raise ValueError(f"unknown width reading {width!r}")
     if spoke.root_rim > 0.0 or spoke.root_hub > 0.0:
@@ -183,6 +222,5 @@ def build_beam_model(spoke: Spoke, material: Material, elements: int,
                    rim_revolute=spoke.rim_joint == "revolute",
                    hub_revolute=spoke.hub_joint == "revolute",
                    rim_pin=spoke.rim_pin, hub_pin=spoke.hub_pin)
-    if curved_stress:
-        m = replace(m, bend_factor=winkler_factor(spoke.spline.curvature_at(s), h_nodes))
-    return m
+    bend = winkler_factor(frame.kappa_nodes, h_nodes) if curved_stress else None
+    return replace(m, bend_factor=bend, frame=frame)

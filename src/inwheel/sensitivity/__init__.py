@@ -4,25 +4,38 @@ and the derivative of the peak stress, for the continuous design fields.
 Method (docs/sensitivities.md): at the converged equilibrium R(u, p) = 0 of every load angle,
 the implicit function theorem gives du/dp = K_T⁻¹ ∂R/∂p with the wheel's own tangent K_T,
 factored once per angle spring by spring and condensed on the hub exactly as the Newton
-solve does (:mod:`inwheel.beam.solve`). ∂R/∂p is the central difference of the *residual at
-fixed displacements* between the beam models of p ± h (the geometry is rebuilt, the
-equilibrium is not: a residual costs one assembly, a solve a dozen). The fixed quantities are
-the solver's unknowns: the interior nodal (u, v, θ) of every spring, the pin rotations and
-the hub motion, at the same node numbers (the nodes sit at the same fractions of the
-flexible arc, so the discrete model is a smooth function of p). From du/dp:
+solve does (:mod:`inwheel.beam.solve`); the right-hand sides of every field are solved
+together. ∂R/∂p is the derivative of the *residual at fixed displacements*, the solver's
+unknowns (the interior nodal (u, v, θ) of every spring, the pin rotations and the hub
+motion) at the same node numbers (the nodes sit at the same fractions of the flexible arc,
+so the discrete model is a smooth function of p):
+
+- a change of the section only (heights with revolute or embedded ends, width, modulus)
+  keeps the nodes, and at fixed state the element forces are linear in the local stiffness
+  coefficients (EA/L, the bending pair): ∂R/∂p is *one* residual evaluation with those
+  coefficients replaced by their derivative (the central difference of the section arrays,
+  no difference of residuals);
+- any other field: the central difference of the residual between the beam models of p ± h
+  (the geometry is rebuilt, the equilibrium is not). The heights with a ``fused`` clamp move
+  the clamp points along the same centerline: the spring is rebuilt on the base spline and
+  the mesh nodes are moved along it to first order (:class:`BaseFrame`).
+
+From du/dp:
 
 - K = force / travel along the load at each angle: dK = (dF·a − F·da)/a² with da the travel's
   derivative and dF the condensed hub reaction's (zero for a force load);
+- the element forces' derivative is ∂fl/∂p (from the residual evaluations) + ∂fl/∂u·du/dp
+  (the exact linearization of the element kinematics); the element-end stress a·|N| + w·|M|
+  then has the derivative a·sgn(N)·dN + da·|N| + w·sgn(M)·dM + dw·|M| (da, dw: the section's
+  own change), and a node's stress that of its larger end;
 - the peak stress S = max over angles, springs and nodes: its subgradient at the active node
   (the derivative of the stress at the node that is the maximum), and the derivative of the
   smooth Kreisselmeier–Steinhauser aggregate
   S_KS = S + (S/r) ln Σ exp(r (σ_i/S − 1)) with r = ``ks_parameter`` (default 50; the
-  aggregate overestimates S by at most S ln(n)/r, n the number of stress points); the node
-  stresses' derivatives are the central difference along (p ± h, u ± h du/dp).
+  aggregate overestimates S by at most S ln(n)/r, n the number of stress points).
 
-The cheapest model for each perturbed design is built: a change of the section only (heights,
-width, modulus) keeps the centerline and rebuilds the beam model; any other field rebuilds
-the spring's geometry (no wheel checks: a step of 1e-4 relative does not cross them).
+No wheel checks are made on the perturbed designs (a step of 1e-6 relative does not cross
+them).
 
     >>> from inwheel import load_design, sensitivities
     >>> d = load_design("examples/handtruck_fixed.toml").with_mesh(elements=40)
@@ -46,6 +59,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from inwheel.beam import BeamModel, HubSolution, build_beam_model, kernels
+from inwheel.beam.model import MeshFrame, mesh_frame
 from inwheel.design import ALIASES, HEIGHT_STATIONS, Design
 from inwheel.errors import InputError
 from inwheel.geometry.section import HeightLaw
@@ -148,14 +162,14 @@ def side_of(f: str, v: float) -> int:
     return 1 if f in ("spoke.slope_rim", "spoke.slope_hub") and v == 0.0 else 0
 
 
-def _model_stencil(pert: Perturbation, p: Prepared
+def _model_stencil(pert: Perturbation, p: Prepared, frames: BaseFrame | None = None
                    ) -> tuple[list[tuple[float, BeamModel | None, Spoke | None, float]], bool]:
     """[(t, model or None for the base, spring, w)] and whether it is one-sided."""
     from inwheel.errors import GeometryError
 
     def at(t: float) -> tuple[BeamModel, Spoke] | None:
         try:
-            return model_of(pert.make(pert.value + t * pert.h), p)
+            return model_of(pert.make(pert.value + t * pert.h), p, frames)
         except (GeometryError, InputError):
             return None
 
@@ -173,28 +187,125 @@ def _model_stencil(pert: Perturbation, p: Prepared
 
 def section_only(base: Design, other: Design) -> bool:
     """True when ``other`` differs from ``base`` only in heights, width or material and the
-    centerline and the clamp points stay: not with a ``fused`` clamp at a fixed end, whose
-    position (and root compliance) follows the section heights."""
+    centerline and the clamp points stay: not a change of the heights with a ``fused`` clamp
+    at a fixed end, whose position (and root compliance) follows the section heights."""
     fused = base.joints.clamp == "fused" and "fixed" in (base.joints.hub, base.joints.rim)
-    return (not fused
+    return (not (fused and other.spoke.heights != base.spoke.heights)
             and replace(other.wheel, width=base.wheel.width) == base.wheel
             and replace(other.spoke, heights=base.spoke.heights) == base.spoke
             and other.joints == base.joints and other.mesh == base.mesh)
 
 
-def model_of(design: Design, base: Prepared) -> tuple[BeamModel, Spoke]:
+class BaseFrame:
+    """The base mesh's :class:`~inwheel.beam.model.MeshFrame` and its first-order motion
+    along the centerline: the unit tangent and dκ/ds at the nodes and the mid-arcs. A change
+    that moves the clamp points along the same centerline (the heights with a ``fused``
+    clamp) moves the nodes by δs = O(h): the frame of the moved mesh is taken to first order
+    in δs, X0 + T δs and κ + κ' δs. It is exact to O(h²), and its central difference is the
+    exact derivative of the nodes' motion (the O(h²) parts of δs cancel), with no arc-length
+    inversion per model."""
+
+    def __init__(self, spoke: Spoke, elements: int, frame: MeshFrame | None = None) -> None:
+        f = frame if frame is not None and frame.t is not None else mesh_frame(spoke, elements)
+        self.frame = f
+        assert f.t is not None
+        sp = spoke.spline
+        d1, d2, d3 = sp(f.t, 1), sp(f.t, 2), sp(f.t, 3)
+        speed = np.hypot(d1[:, 0], d1[:, 1])
+        kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / speed**3
+        dk_dt = ((d1[:, 0] * d3[:, 1] - d1[:, 1] * d3[:, 0]) / speed**3
+                 - 3.0 * kappa * (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1]) / speed**2)
+        n1 = elements + 1
+        self.spline = sp
+        self.tangent = d1[:n1] / speed[:n1, None]
+        self.dk_nodes, self.dk_mid = (dk_dt / speed)[:n1], (dk_dt / speed)[n1:]
+
+    def moved(self, spoke: Spoke) -> MeshFrame:
+        """The frame of ``spoke``'s mesh (same centerline, moved clamp points)."""
+        f = self.frame
+        n = f.s.shape[0] - 1
+        s = np.linspace(spoke.s_rim, spoke.s_hub, n + 1)
+        ds = s - f.s
+        ds_mid = 0.5 * (ds[:-1] + ds[1:])
+        return MeshFrame(s, f.X0 + self.tangent * ds[:, None],
+                         f.kappa_nodes + self.dk_nodes * ds, f.kappa_mid + self.dk_mid * ds_mid)
+
+
+def model_of(design: Design, base: Prepared, frames: BaseFrame | None = None
+             ) -> tuple[BeamModel, Spoke]:
     """The beam model (and spring) of ``design``, a small change of ``base.design``, read as
     :func:`inwheel.solvers.beam.prepare` reads it (width law, curved-bar stress): the
-    section-only route keeps the base spring's centerline and clamp points."""
+    section-only route keeps the base spring's centerline and clamp points (and, with
+    ``frames``, the base mesh's frame); any other change rebuilds the spring, on the base
+    centerline when its keypoints stay (the heights with a ``fused`` clamp: then the nodes
+    are moved along it by :meth:`BaseFrame.moved`)."""
     b_spoke: Spoke = base.geometry.spoke
+    m = design.mesh
+    frame: MeshFrame | None = None
     if section_only(base.design, design):
         law = HeightLaw(design.spoke.heights.resolved(), b_spoke.height.fr_dp)
         spoke = replace(b_spoke, height=law, width=design.wheel.width)
+        frame = frames.frame if frames is not None else None
     else:
-        spoke = build_spoke(design)
-    m = design.mesh
+        spoke = build_spoke(design, b_spoke.spline)
+        if frames is not None and spoke.spline is frames.spline:
+            frame = frames.moved(spoke)
     return (build_beam_model(spoke, design.material, m.elements, m.shear, m.width,
-                             m.curved_stress), spoke)
+                             m.curved_stress, frame), spoke)
+
+
+def stiffness_derivative(base: BeamModel,
+                         stencil: Sequence[tuple[float, BeamModel, float]], h: float
+                         ) -> kernels.Spring | None:
+    """The base model's kernel arrays with the local stiffness coefficients (ka, kb11, kb12)
+    replaced by their derivative along ``stencil`` (offset t, model at p + t·h, weight) when
+    every model of the stencil shares the base's nodes (a change of the section only), else
+    None. At a fixed state the element forces, and so −f_int, are linear in those
+    coefficients: −f_int of this spring *is* ∂(−f_int)/∂p, with no difference of residuals."""
+    if any(t != 0.0 and m.X0 is not base.X0 and not np.array_equal(m.X0, base.X0)
+           for t, m, _ in stencil):
+        return None
+    d = [np.zeros_like(base.ka) for _ in range(3)]
+    for _, m, wt in stencil:
+        for out, arr in zip(d, (m.ka, m.kb11, m.kb12), strict=True):
+            out += wt * arr
+    return base.spring._replace(ka=d[0] / h, kb11=d[1] / h, kb12=d[2] / h)
+
+
+def stress_coefficients(model: BeamModel) -> tuple[FloatArray, FloatArray]:
+    """(a, w), each (n, 2): the element-end stress is a·|N| + w·|M| at each end
+    (:func:`inwheel.solvers.beam.element_stress`, read off it with unit forces)."""
+    from inwheel.solvers.beam import element_stress
+
+    unit = np.zeros((2, model.n_elements, 3))
+    unit[0, :, 0] = 1.0    # N = 1
+    unit[1, :, 1:] = 1.0   # M1 = M2 = 1
+    se = element_stress(model, unit)
+    return se[0], se[1]
+
+
+@dataclass(frozen=True)
+class StressStencil:
+    """The stress coefficients (:func:`stress_coefficients`) of the base model, ``a``/``w``,
+    and their derivative along one perturbation, ``da``/``dw`` (the stencil of the models'
+    coefficients: the change of the section H, B and of the curved-bar factor)."""
+
+    a: FloatArray
+    w: FloatArray
+    da: FloatArray
+    dw: FloatArray
+
+    @classmethod
+    def of(cls, base: BeamModel, stencil: Sequence[tuple[float, BeamModel, float]],
+           h: float, coefficients: tuple[FloatArray, FloatArray] | None = None
+           ) -> StressStencil:
+        a, w = coefficients or stress_coefficients(base)
+        da, dw = np.zeros_like(a), np.zeros_like(w)
+        for t, m, wt in stencil:
+            at, wt_ = (a, w) if t == 0.0 else stress_coefficients(m)
+            da += wt * at
+            dw += wt * wt_
+        return cls(a, w, da / h, dw / h)
 
 
 # ------------------------------------------------------------------------------------------
@@ -215,7 +326,8 @@ class AngleFactor:
     """One converged load angle, ready for right-hand sides: the base state and every
     spring's condensed factor at it."""
 
-    def __init__(self, model: BeamModel, betas: FloatArray, sol: HubSolution) -> None:
+    def __init__(self, model: BeamModel, betas: FloatArray, sol: HubSolution,
+                 coefficients: tuple[FloatArray, FloatArray] | None = None) -> None:
         self.model, self.betas, self.sol = model, betas, sol
         nk, n = sol.d.shape[0], model.n_elements
         self.state = kernels.State(np.ascontiguousarray(sol.d),
@@ -223,72 +335,86 @@ class AngleFactor:
                                    np.ascontiguousarray(sol.pin_rotations[:, 1]),
                                    np.ascontiguousarray(sol.hub))
         self.work = kernels.make_work(nk, n, model.n_dofs)
-        kernels.wheel_assemble(model.spring, betas, self._copy(), self.work)
+        # the state the residuals are taken at: the assembly, like every residual, writes
+        # only its end nodes (from their masters, for each model in turn), so one copy
+        # serves them all
+        self.fixed = self._copy()
+        kernels.wheel_assemble(model.spring, betas, self.fixed, self.work)
         c, s = math.cos(sol.load.angle), math.sin(sol.load.angle)
         self.Q = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         self.pres = np.array(sol.load.prescribed, dtype=np.bool_)
-        self.scratch = kernels.make_work(nk, n, model.n_dofs)
+        # the node stress is the larger of its two element ends: which one, per node
+        fl = sol.element_forces
+        a, w = coefficients or stress_coefficients(model)
+        N, M = fl[..., :1], fl[..., 1:]
+        se = a * np.abs(N) + w * np.abs(M)
+        self.first_end = np.ascontiguousarray(np.concatenate(
+            [np.ones(fl.shape[:1] + (1,), dtype=bool), se[:, 1:, 0] >= se[:, :-1, 1]], axis=1))
+        self.sa = np.ascontiguousarray(a * np.sign(N))
+        self.sw = np.ascontiguousarray(w * np.sign(M))
+        self.absN = np.ascontiguousarray(np.abs(fl[..., 0]))
+        self.absM = np.ascontiguousarray(np.abs(M))
 
     def _copy(self) -> kernels.State:
         st = self.state
         return kernels.State(st.d.copy(), st.phi_r.copy(), st.phi_h.copy(), st.H.copy())
 
-    def residual(self, model: BeamModel) -> tuple[FloatArray, FloatArray]:
-        """−f_int of every spring of ``model`` at the base state, (N, m), and the local
-        element forces there, (N, n, 3)."""
-        if model is self.model and self._base is not None:
-            return self._base
-        _sk.wheel_residual(model.spring, self.betas, self._copy(), self.scratch)
-        out = (self.scratch.rhs.copy(), self.scratch.fl.copy())
-        if model is self.model:
-            self._base = out
-        return out
-
-    _base: tuple[FloatArray, FloatArray] | None = None
-
     def derivative(self, stencil: Sequence[tuple[float, BeamModel, float]],
-                   h: float) -> StateDerivative:
-        """The derivative along the stencil (offset t, model at p + t·h, weight).
+                   h: float, dspring: kernels.Spring | None = None,
+                   stress: StressStencil | None = None) -> StateDerivative:
+        """The derivative along one stencil (offset t, model at p + t·h, weight): see
+        :meth:`derivatives`."""
+        st = stress or StressStencil.of(self.model, stencil, h)
+        return self.derivatives([Direction(list(stencil), h, dspring, st)])[0]
 
-        The element forces' derivative is dfl = ∂fl/∂p (the same stencil of the residual
-        evaluations' forces at the fixed state) + ∂fl/∂u·du/dp (a central difference of the
-        base model's forces along the state derivative, the state moved by ±1e-6 of its
-        size); the node stresses' derivative is the
-        stencil of σ(model at p + t·h, fl + t·h·dfl), which carries the section's own change
-        (H, B)."""
-        from inwheel.solvers.beam import node_stress
+    def derivatives(self, directions: Sequence[Direction]) -> list[StateDerivative]:
+        """The derivatives along every direction, their right-hand sides solved together.
 
-        G = np.zeros((self.betas.shape[0], self.model.n_dofs))
-        dfl_p = np.zeros_like(self.sol.element_forces)
-        for t, mdl, wt in stencil:
-            r, fl = self.residual(self.model if t == 0.0 else mdl)
-            G += wt * r
-            dfl_p += wt * fl
-        G = np.ascontiguousarray(G / h)
-        dfl_p /= h
-        X = np.zeros_like(G)
-        dH, drg = np.zeros(3), np.zeros(3)
-        Kg = self.work.Kg
-        _sk.ift_solve(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
-        dz = self.Q.T @ dH
-        dzf = -self.Q.T @ (drg - Kg @ dH)
+        ∂(−f_int)/∂p and ∂fl/∂p are the stencil of the residual evaluations at the fixed
+        state, or, with ``dspring`` (:func:`stiffness_derivative`, a change of the section
+        only), its residual at the base state, exactly. The element forces' derivative is
+        dfl = ∂fl/∂p + ∂fl/∂u·du/dp, the second term by the exact linearization of the base
+        model's element kinematics along the state derivative
+        (:func:`_kernels.forces_derivative`). The element-end stress a·|N| + w·|M| has the
+        derivative a·sgn(N)·dN + da·|N| + w·sgn(M)·dM + dw·|M| (``stress``, the
+        coefficients' stencil, which carries the section's own change H, B), and a node's
+        that of its larger end."""
         fl0 = self.sol.element_forces
-        # central, the state moved by ±1e-6 of its size: ∂fl/∂p and ∂fl/∂u·du/dp nearly
-        # cancel where the forces barely depend on p (E under a force load), so the
-        # one-sided difference's 1e-7 would show in their small sum
-        xmax = max(float(np.max(np.abs(X))), float(np.max(np.abs(dH))), 1e-300)
-        eps = 1e-6 * max(float(np.max(np.abs(self.state.d))), 1e-12) / xmax
-        fp, fm = np.zeros_like(fl0), np.zeros_like(fl0)
-        for t, out in ((eps, fp), (-eps, fm)):
-            _sk.moved_forces(self.model.spring, self.betas, self.state, X, dH, t,
-                             self.scratch.fe, self.scratch.Ke, out)
-        dfl = dfl_p + (fp - fm) / (2.0 * eps)
-        nk, ne = fl0.shape[0], fl0.shape[1]
-        dsig = np.zeros((nk, ne + 1))
-        for t, mdl, wt in stencil:
-            m_t = self.model if t == 0.0 else mdl
-            dsig += wt * node_stress(m_t, fl0 + (t * h) * dfl)
-        return StateDerivative(X, dH, dz, dzf, dsig / h)
+        n_dir = len(directions)
+        G = np.zeros((n_dir, self.betas.shape[0], self.model.n_dofs))
+        dfl = np.zeros((n_dir,) + fl0.shape)
+        for i, d in enumerate(directions):
+            if d.dspring is not None:
+                _sk.wheel_forces(d.dspring, self.betas, self.fixed, 1.0, G[i], dfl[i])
+                continue
+            for t, mdl, wt in d.stencil:
+                _sk.wheel_forces((self.model if t == 0.0 else mdl).spring, self.betas,
+                                 self.fixed, wt / d.h, G[i], dfl[i])
+        X = np.zeros_like(G)
+        dH, drg = np.zeros((n_dir, 3)), np.zeros((n_dir, 3))
+        Kg = self.work.Kg
+        _sk.ift_solve_many(self.betas, self.work.A, Kg, G, self.Q, self.pres, X, dH, drg)
+        dz = dH @ self.Q                       # Qᵀ dH per direction
+        dzf = -(drg - dH @ Kg.T) @ self.Q      # −Qᵀ (drg − Kg dH)
+        _sk.forces_derivative_many(self.model.spring, self.betas, self.state, X, dH, dfl)
+        da = np.stack([d.stress.da for d in directions])
+        dw = np.stack([d.stress.dw for d in directions])
+        dsig = np.empty((n_dir, fl0.shape[0], fl0.shape[1] + 1))
+        _sk.node_stress_derivative_many(self.sa, self.absN, self.sw, self.absM, da, dw,
+                                        self.first_end, dfl, dsig)
+        return [StateDerivative(X[i], dH[i], dz[i], dzf[i], dsig[i]) for i in range(n_dir)]
+
+
+@dataclass(frozen=True)
+class Direction:
+    """One direction of differentiation, ready for :meth:`AngleFactor.derivatives`: the
+    stencil (offset t, model at p + t·h, weight), the step ``h``, the stiffness derivative
+    of a section-only change (``dspring``, else None) and the stress coefficients' stencil."""
+
+    stencil: list[tuple[float, BeamModel, float]]
+    h: float
+    dspring: kernels.Spring | None
+    stress: StressStencil
 
 
 # ------------------------------------------------------------------------------------------
@@ -347,7 +473,8 @@ class Sensitivities:
                 "max_stress_MPa": float(self.response.max_stress_MPa),
                 "ks_stress_MPa": self.ks_stress_MPa, "ks_parameter": self.ks_parameter,
                 "method": "implicit function theorem on the converged beam equilibrium; "
-                          "residual derivative by central differences at fixed state",
+                          "residual derivative at fixed state: exact for a section-only "
+                          "field, central differences of the rebuilt geometry otherwise",
                 "wall_s": self.wall_s,
                 "fields": [r.to_json() for r in self.rows]}
 
@@ -390,7 +517,8 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
 
     model = p.model
     betas = p.geometry.spoke_angles()
-    factors = [AngleFactor(model, betas, s) for s in sols]
+    coefficients = stress_coefficients(model)
+    factors = [AngleFactor(model, betas, s, coefficients) for s in sols]
     sigma = [node_stress(model, s.element_forces) for s in sols]
     peaks = [float(sg.max()) for sg in sigma]
     ia = int(np.argmax(peaks))
@@ -409,17 +537,26 @@ def gradient(p: Prepared, sols: Sequence[HubSolution],
     volumes: list[float] = []
     base_volume = springs_volume(p.geometry.spoke, p.design.wheel.n_spokes)
     nsp = p.design.wheel.n_spokes
+    frames = BaseFrame(p.geometry.spoke, model.n_elements, model.frame)
+    directions: list[Direction] = []
+    sides: list[bool] = []
     for pert in perturbations:
-        points, one_sided = _model_stencil(pert, p)
+        points, one_sided = _model_stencil(pert, p, frames)
         stencil: list[tuple[float, BeamModel, float]] = []
         dvol = 0.0
         for t, mdl, spk, wt in points:
             stencil.append((t, model if mdl is None else mdl, wt))
             dvol += wt * (base_volume if spk is None else springs_volume(spk, nsp))
         volumes.append(dvol / pert.h)
+        directions.append(Direction(stencil, pert.h,
+                                    stiffness_derivative(model, stencil, pert.h),
+                                    StressStencil.of(model, stencil, pert.h, coefficients)))
+        sides.append(one_sided)
+    per_angle = [f.derivatives(directions) if directions else [] for f in factors]
+    for j, (pert, one_sided) in enumerate(zip(perturbations, sides, strict=True)):
         dK, dtr, dsig = [], [], []
-        for f, s in zip(factors, sols, strict=True):
-            der = f.derivative(stencil, pert.h)
+        for ders, s in zip(per_angle, sols, strict=True):
+            der = ders[j]
             a, F = float(s.z[0]), float(s.z_force[0])
             dK.append((der.dzf[0] * a - F * der.dz[0]) / a**2)
             dtr.append(der.dz[0])
