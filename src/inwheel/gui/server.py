@@ -760,24 +760,22 @@ def make_app(root: str | Path, initial: str | None = None) -> Starlette:
         await run_in_threadpool(save_design, d, path)
         return {"saved": path.name}
 
-    async def opt_start(request: Request) -> Any:
-        body = await read_json(request)
-        d = design_of(body)
+    def design_with_optimize(body: Mapping[str, Any]) -> Any:
+        """The request's design with the request's [optimize] table."""
         opt = body.get("optimize")
+        d = design_of(body)
         if not isinstance(opt, Mapping):
             raise InputError("give the [optimize] table", "optimize")
-        d = d.with_changes(optimize=dict(opt))
-        return await run_in_threadpool(runs.start, d, body.get("run"),
+        return d.with_changes(optimize=dict(opt))
+
+    async def opt_start(request: Request) -> Any:
+        body = await read_json(request)
+        return await run_in_threadpool(runs.start, design_with_optimize(body), body.get("run"),
                                        _whole(body.get("workers", 1), "workers"))
 
     async def opt_check(request: Request) -> Any:
         body = await read_json(request)
-        d = design_of(body)
-        opt = body.get("optimize")
-        if not isinstance(opt, Mapping):
-            raise InputError("give the [optimize] table", "optimize")
-        d = d.with_changes(optimize=dict(opt))
-        return await run_in_threadpool(check_optimize, d,
+        return await run_in_threadpool(check_optimize, design_with_optimize(body),
                                        _whole(body.get("workers", 1), "workers"))
 
     async def opt_resume(request: Request) -> Any:
