@@ -245,39 +245,32 @@ def build_spoke(design: Design, centerline: Spline | None = None) -> Spoke:
     # rim end
     if design.joints.rim == "revolute":
         s_rim = exit_s(k1, j.pin_radius, False, False)
-    elif j.clamp == "embedded":
+    elif j.clamp in ("embedded", "fused"):
         if w.rim_body > w.rim_radius + 1e-9:
             raise GeometryError(
                 f"the rim body's inner radius {w.rim_body} is larger than the rim keypoint "
                 f"radius {w.rim_radius}: the spring does not reach the rim",
                 "wheel.rim_body_radius")
-        s_rim = exit_s(origin, w.rim_body, True, False)
-    elif j.clamp == "fused":
-        if w.rim_body > w.rim_radius + 1e-9:
-            raise GeometryError(
-                f"the rim body's inner radius {w.rim_body} is larger than the rim keypoint "
-                f"radius {w.rim_radius}: the spring does not reach the rim",
-                "wheel.rim_body_radius")
-        s_rim = fused_s(w.rim_body, True, False)
-        root_rim = ROOT_LENGTH * float(law(s_rim / total))
+        if j.clamp == "embedded":
+            s_rim = exit_s(origin, w.rim_body, True, False)
+        else:
+            s_rim = fused_s(w.rim_body, True, False)
+            root_rim = ROOT_LENGTH * float(law(s_rim / total))
     else:
         s_rim = 0.0
     # hub end
     if design.joints.hub == "revolute":
         s_hub = exit_s(k3, j.pin_radius, False, True)
-    elif j.clamp == "embedded":
+    elif j.clamp in ("embedded", "fused"):
         if w.hub_body < w.hub_radius - 1e-9:
             raise GeometryError(
                 f"the hub body's radius {w.hub_body} is smaller than the hub keypoint radius "
                 f"{w.hub_radius}: the spring does not reach the hub", "wheel.hub_body_radius")
-        s_hub = exit_s(origin, w.hub_body, False, True)
-    elif j.clamp == "fused":
-        if w.hub_body < w.hub_radius - 1e-9:
-            raise GeometryError(
-                f"the hub body's radius {w.hub_body} is smaller than the hub keypoint radius "
-                f"{w.hub_radius}: the spring does not reach the hub", "wheel.hub_body_radius")
-        s_hub = fused_s(w.hub_body, False, True)
-        root_hub = ROOT_LENGTH * float(law(s_hub / total))
+        if j.clamp == "embedded":
+            s_hub = exit_s(origin, w.hub_body, False, True)
+        else:
+            s_hub = fused_s(w.hub_body, False, True)
+            root_hub = ROOT_LENGTH * float(law(s_hub / total))
     else:
         s_hub = total
     if s_hub - s_rim < 0.1 * total:
