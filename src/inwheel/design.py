@@ -17,7 +17,6 @@ Units: mm, N, MPa; angles in degrees in the file, radians inside (``*_rad`` prop
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
@@ -29,7 +28,7 @@ import tomli_w
 from inwheel import schema
 from inwheel import tread as tread_fields
 from inwheel.errors import InputError
-from inwheel.fileio import atomic_write_text, read_text_file
+from inwheel.fileio import atomic_write_text
 from inwheel.materials import Material, get_material
 from inwheel.optimize_spec import OptimizeSpec, optimize_to_dict, read_optimize
 from inwheel.requirements.spec import Requirements, requirements_from_dict, requirements_to_dict
@@ -532,11 +531,7 @@ def load_design(path: str | Path) -> Design:
     3.0
     """
     p = Path(path)
-    text = read_text_file(p, "design file")
-    try:
-        raw = schema.loads_toml(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p}: not valid TOML ({exc})") from None
+    raw = schema.read_toml_file(p, "design file")
     d = design_from_dict(raw, p.parent)
     if "name" not in raw:
         d = replace(d, name=p.stem)

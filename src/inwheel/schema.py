@@ -198,6 +198,22 @@ def loads_toml(text: str) -> dict[str, Any]:
         raise tomllib.TOMLDecodeError("arrays or tables nested too deeply") from None
 
 
+def read_toml_file(path: Any, what: str = "file", field: str | None = None) -> dict[str, Any]:
+    """The TOML table of the file ``path`` (``what`` names it in messages, "design file"): a
+    file that cannot be read (:func:`inwheel.fileio.read_text_file`) or is not valid TOML is
+    an :class:`InputError` (``field``, if given) naming the path."""
+    from pathlib import Path
+
+    from inwheel.fileio import read_text_file
+
+    p = Path(path)
+    text = read_text_file(p, what, field)
+    try:
+        return loads_toml(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{p}: not valid TOML ({exc})", field) from None
+
+
 # ------------------------------------------------------------------------------------------
 # conversion of one value
 def _is_number(v: Any) -> bool:

@@ -8,7 +8,6 @@ examples/poc_nonrotating.toml are complete files.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,7 +29,6 @@ from inwheel.castigliano.shaping import (
 )
 from inwheel.design import MIN_MODULUS, MIN_SECTION
 from inwheel.errors import InputError
-from inwheel.fileio import read_text_file
 from inwheel.materials import Material, get_material
 from inwheel.schema import Field
 
@@ -308,9 +306,5 @@ def parse_design(data: dict[str, Any], default_name: str = "spring") -> SpringFi
 def load_spring_file(path: str | Path) -> SpringFile:
     """Read a design file (TOML)."""
     p = Path(path)
-    text = read_text_file(p, "file")
-    try:
-        data = schema.loads_toml(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p.name} is not valid TOML: {exc}", "file") from exc
+    data = schema.read_toml_file(p, "file", "file")
     return parse_design(data, default_name=p.stem)

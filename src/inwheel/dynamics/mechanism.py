@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import logging
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
@@ -42,7 +41,6 @@ from typing import Any, Literal
 
 from inwheel import schema
 from inwheel.errors import InputError
-from inwheel.fileio import read_text_file
 from inwheel.schema import Field
 
 log = logging.getLogger(__name__)
@@ -293,12 +291,7 @@ def mechanism_from_dict(data: Mapping[str, Any]) -> Mechanism:
 
 
 def _read_toml(path: str | Path) -> dict[str, Any]:
-    p = Path(path)
-    text = read_text_file(p, "mechanism file", "MECH")
-    try:
-        return schema.loads_toml(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p}: not valid TOML: {exc}", "MECH") from None
+    return schema.read_toml_file(path, "mechanism file", "MECH")
 
 
 def load_mechanism(path: str | Path) -> Mechanism:

@@ -22,14 +22,12 @@ the schema, never a solver).
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Literal
 
 from inwheel import schema
 from inwheel.errors import InputError
-from inwheel.fileio import read_text_file
 from inwheel.schema import Field
 
 Kind = Literal["stiffness", "travel", "stopper", "contact", "cyclic", "rolling_fatigue",
@@ -227,11 +225,7 @@ def requirements_from_dict(raw: Any, prefix: str = "requirements", source: str =
 def load_requirements(path: str | Path) -> Requirements:
     """A requirements file (its ``[requirements]`` table; a design file's works too)."""
     p = Path(path)
-    text = read_text_file(p, "requirements file")
-    try:
-        raw = schema.loads_toml(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p}: not valid TOML ({exc})") from None
+    raw = schema.read_toml_file(p, "requirements file")
     if "requirements" not in raw:
         raise InputError(f"{p}: no [requirements] table (see docs/requirements.md)",
                          "requirements")

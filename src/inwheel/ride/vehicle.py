@@ -9,14 +9,12 @@ The vehicle frame: x forward, y up, origin at the first wheel's axle in the rest
 from __future__ import annotations
 
 import logging
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 from inwheel import schema
 from inwheel.errors import InputError
-from inwheel.fileio import read_text_file
 from inwheel.schema import Field
 
 log = logging.getLogger(__name__)
@@ -202,9 +200,5 @@ def vehicle_from_dict(data: dict[str, Any], default_name: str = "vehicle") -> Ve
 def load_vehicle(path: str | Path) -> Vehicle:
     """Read a vehicle TOML file."""
     p = Path(path)
-    text = read_text_file(p, "vehicle file", "VEHICLE")
-    try:
-        data = schema.loads_toml(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p}: not valid TOML: {exc}", "VEHICLE") from None
+    data = schema.read_toml_file(p, "vehicle file", "VEHICLE")
     return vehicle_from_dict(data, p.stem)
