@@ -38,7 +38,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from inwheel.design import Design, load_design  # noqa: E402
+from inwheel.design import THESIS_READING, Design, load_design  # noqa: E402
 from inwheel.optimize.problem import problem_from_design, with_budget  # noqa: E402
 from inwheel.optimize.runners import make_executor, run  # noqa: E402
 from inwheel.solvers import analyze  # noqa: E402
@@ -52,10 +52,7 @@ PROBLEMS = {
 def load_problem_design(problem: str, reading: str) -> Design:
     """The bundled problem's design in the chosen reading (``as-built`` keeps the file's)."""
     design = load_design(PROBLEMS[problem])
-    if reading == "thesis":
-        design = design.with_joints(clamp="embedded").with_mesh(width="plane",
-                                                                curved_stress=False)
-    return design
+    return design.with_changes(**THESIS_READING) if reading == "thesis" else design
 
 
 def bench_one(problem: str, algorithm: str, budget: int, workers: int, seed: int,

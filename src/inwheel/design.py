@@ -21,6 +21,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Literal, cast
 
 import tomli_w
@@ -44,6 +45,14 @@ TreadShape = Literal["layer", "o-rings", "linear"]
 RELAXED = 360.0  # an end slope of 360 degrees means a relaxed (natural, zero-curvature) end
 
 HEIGHT_STATIONS = ("rim", "rim_mid", "mid", "hub_mid", "hub")
+
+#: The fields of the two readings of a design (docs/analysis.md), for ``with_changes``: the
+#: thesis's model (rigid clamps at the body radii, plane stress, straight-bar stress) and the
+#: wheel as built (fused joints, the plate width, curved-bar stress: the defaults).
+THESIS_READING: Mapping[str, Any] = MappingProxyType(
+    {"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False})
+AS_BUILT_READING: Mapping[str, Any] = MappingProxyType(
+    {"joints.clamp": "fused", "mesh.width": "plate", "mesh.curved_stress": True})
 
 
 @dataclass(frozen=True)

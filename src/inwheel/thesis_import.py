@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from inwheel import schema
-from inwheel.design import ALIASES, Design, design_from_dict
+from inwheel.design import ALIASES, THESIS_READING, Design, design_from_dict
 from inwheel.errors import InputError
 from inwheel.fileio import read_text_file
 
@@ -81,8 +81,9 @@ def design_from_params(params: dict[str, float], name: str = "imported") -> Desi
         node[rest[-1]] = value
     raw["wheel"]["hub_body_radius"] = 1.05 * float(vals["R_H"])
     raw["wheel"]["rim_body_radius"] = 0.99 * float(vals["R_R"])
-    raw["joints"]["clamp"] = "embedded"
-    raw.setdefault("mesh", {}).update({"width": "plane", "curved_stress": False})
+    for dotted, value in THESIS_READING.items():
+        section, key = dotted.split(".")
+        raw.setdefault(section, {})[key] = value
     try:
         return design_from_dict(raw)
     except InputError as exc:

@@ -12,7 +12,7 @@ import pytest
 
 from inwheel.calculix import CalculixOptions, MeshOptions, analyze_calculix
 from inwheel.calculix.mesh import mesh_springs, one_piece_outline
-from inwheel.design import Design, load_design
+from inwheel.design import THESIS_READING, Design, load_design
 from inwheel.errors import InputError
 from inwheel.geometry import build_wheel
 from inwheel.solvers import analyze, get_solver
@@ -23,7 +23,7 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 #: models are springs between rigid bodies at plane stress, and the beam solver reads the
 #: same only so (its default, the one-piece wheel at its real width, is checked against the
 #: one-piece 3D models in test_ccx_fused.py)
-THESIS = {"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False}
+THESIS = THESIS_READING
 needs_ccx = pytest.mark.skipif(shutil.which("ccx") is None, reason="ccx not installed")
 # plane stress vs beam theory on these springs (see test_ccx_wheel.py): 2 % in K, and the
 # free hub's rotation ψ = −M(0)/k_ψ, both from the spring stiffnesses: 2 × 2 %

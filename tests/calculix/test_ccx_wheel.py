@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from inwheel.calculix import CalculixOptions, CalculixResult, MeshOptions, analyze_calculix
-from inwheel.design import Design, load_design
+from inwheel.design import THESIS_READING, Design, load_design
 from inwheel.response import WheelResponse
 from inwheel.solvers import analyze
 from inwheel.solvers.beam import prepare
@@ -23,7 +23,7 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 #: models are springs between rigid bodies at plane stress, and the beam solver reads the
 #: same only so (its default, the one-piece wheel at its real width, is checked against the
 #: one-piece 3D models in test_ccx_fused.py)
-THESIS = {"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False}
+THESIS = THESIS_READING
 
 # Plane stress vs beam theory for these springs: the section height is small against the
 # length (L/H > 40) and the radius of curvature (H/R < 0.1), so the differences a continuum

@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from inwheel.cli import main
-from inwheel.design import load_design
+from inwheel.design import AS_BUILT_READING, THESIS_READING, load_design
 from inwheel.response import model_block
 from inwheel.solvers import analyze
 
@@ -17,8 +17,7 @@ KEYS = {"wheel", "width", "clamp", "wedge_gap", "curved_stress", "summary"}
 def test_the_block_states_clamp_width_and_stress_reading():
     built = load_design(EXAMPLES / "handtruck_fixed.toml").with_changes(
         **{"mesh.elements": 40, "load.angles": 1})
-    d = built.with_changes(**{"joints.clamp": "embedded", "mesh.width": "plane",
-                              "mesh.curved_stress": False})  # the thesis's reading
+    d = built.with_changes(**THESIS_READING)
     m = analyze(d, curve=False, torsion=False).model
     assert set(m) == KEYS
     assert m["clamp"] == "embedded" and m["width"] == "plane stress" and m["wedge_gap"] is None
@@ -87,3 +86,14 @@ def test_as_built_and_thesis_exclude_each_other(capsys):
     with pytest.raises(SystemExit):
         main(["analyze", str(EXAMPLES / "handtruck_fixed.toml"), "--as-built", "--thesis"])
     assert "not allowed with argument" in capsys.readouterr().err
+
+
+def test_the_defaults_are_the_as_built_reading() -> None:
+    # a file that sets none of the reading's fields gets AS_BUILT_READING; the two readings
+    # change the same fields, so one undoes the other
+    d = load_design(EXAMPLES / "handtruck_fixed.toml")
+    got = {"joints.clamp": d.joints.clamp, "mesh.width": d.mesh.width,
+           "mesh.curved_stress": d.mesh.curved_stress}
+    assert got == dict(AS_BUILT_READING)
+    assert set(THESIS_READING) == set(AS_BUILT_READING)
+    assert d.with_changes(**THESIS_READING).with_changes(**AS_BUILT_READING) == d

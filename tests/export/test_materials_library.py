@@ -10,6 +10,7 @@ import pytest
 from export_cases import EXAMPLES
 
 from inwheel.cli import main
+from inwheel.design import THESIS_READING
 from inwheel.errors import InputError
 from inwheel.material_ranking import THESIS_SF_TABLE, rank_materials, rescaled
 from inwheel.materials import Material, get_material, library
@@ -89,8 +90,7 @@ def test_ranking_reproduces_the_spec_order(fixed_design):
     clamps, so the design reads that way here. As built (the defaults) the fused clamp moves
     with H and the plate factor depends on H and ν: the rescaled springs lose up to 11 % of K
     (spring steel, H × 0.25) and steel and Ultramid A3WG7 (SF 1 % apart) swap."""
-    thesis = fixed_design.with_changes(**{"joints.clamp": "embedded", "mesh.width": "plane",
-                                          "mesh.curved_stress": False})
+    thesis = fixed_design.with_changes(**THESIS_READING)
     mats = [get_material(k) for k, _, _ in THESIS_SF_TABLE]
     r = rank_materials(thesis, mats)
     sf_y = {k: v for k, v, _ in THESIS_SF_TABLE}

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from opt_helpers import small_design
 
+from inwheel.design import THESIS_READING
 from inwheel.optimize.cost import evaluate
 from inwheel.optimize.gradient import GradientAlgorithm, evaluate_with_gradient
 from inwheel.optimize.history import RunStore
@@ -119,8 +120,7 @@ def test_constrained_form_with_slsqp_ends_on_its_constraints(reading):
     d = small_design(elements=40, angles=3, algorithm="gradient", objective="stress",
                      budget=30, options={"starts": 1})
     if reading == "thesis":
-        d = d.with_changes(**{"joints.clamp": "embedded", "mesh.width": "plane",
-                              "mesh.curved_stress": False})
+        d = d.with_changes(**THESIS_READING)
     r = start_run(d, None)
     assert r.reason.startswith("algorithm")          # SLSQP converged within the budget
     best = r.chosen

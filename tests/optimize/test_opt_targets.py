@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from opt_helpers import EXAMPLES
 
-from inwheel.design import load_design
+from inwheel.design import THESIS_READING, load_design
 from inwheel.optimize.problem import problem_from_design, with_budget
 from inwheel.optimize.runners import run
 from inwheel.solvers import analyze
@@ -18,7 +18,7 @@ pytestmark = pytest.mark.slow
 
 
 #: the thesis's reading (embedded clamp, plane stress, straight-bar stress)
-THESIS = {"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False}
+THESIS = THESIS_READING
 
 
 def _solve(example: str, algorithm: str, budget: int, stop: bool,

@@ -22,7 +22,7 @@ import pytest
 from opt_helpers import small_design, small_raw, write_design
 
 from inwheel.cli import main
-from inwheel.design import Design, design_from_dict, dumps_design
+from inwheel.design import THESIS_READING, Design, design_from_dict, dumps_design
 from inwheel.optimize.cost import evaluate, meets_targets
 from inwheel.optimize.history import RunStore
 from inwheel.optimize.runners import RunResult, settings_of, start_run
@@ -77,8 +77,7 @@ def design() -> Design:
     # the thesis's reading: on the as-built default the corrected search of round 1 (K_D
     # over the reference's ~1.16 ratio) meets no design in its 60 evaluations, so the loop
     # stops after one round and the multi-round mechanics go untested
-    return small_design(budget=60).with_changes(
-        **{"joints.clamp": "embedded", "mesh.width": "plane", "mesh.curved_stress": False})
+    return small_design(budget=60).with_changes(**THESIS_READING)
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import pytest
 
 from inwheel.beam import HubLoad, solve_wheel
 from inwheel.beam.monolithic import solve_monolithic
-from inwheel.design import Design
+from inwheel.design import THESIS_READING, Design
 from inwheel.errors import ConvergenceError
 from inwheel.solvers import analyze
 from inwheel.solvers.beam import prepare, strain_energy
@@ -29,9 +29,7 @@ def observed_order(ns: list[int], values: list[float], ref: float) -> float:
 def test_mesh_convergence_of_stiffness_is_second_order(name: str,
                                                        request: pytest.FixtureRequest) -> None:
     """The plane-stress beam with rigid clamps (the thesis's reading): second order."""
-    d = one_angle(request.getfixturevalue(name), **{"joints.clamp": "embedded",
-                                                    "mesh.width": "plane",
-                                                    "mesh.curved_stress": False})
+    d = one_angle(request.getfixturevalue(name), **THESIS_READING)
     ns = [20, 40, 80, 160]
     ks = [analyze(d.with_changes(**{"mesh.elements": n}), curve=False,
                   torsion=False).stiffness_N_per_mm[0] for n in ns]

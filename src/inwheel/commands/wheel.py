@@ -143,6 +143,7 @@ def _override(design: Design, args: argparse.Namespace) -> Design:
     and range-check each value as its field, and its load checked against its maximum; an
     error names the flag that was given."""
     from inwheel.cli import field_as_flag
+    from inwheel.design import AS_BUILT_READING, THESIS_READING
 
     load = {k: v for k, v in (("angles", args.angles), ("hub_rotation", args.hub),
                               ("value", args.load)) if v is not None}
@@ -151,13 +152,12 @@ def _override(design: Design, args: argparse.Namespace) -> Design:
     try:
         out = design.with_load(**load) if load else design
         if getattr(args, "as_built", False):
-            given |= {"joints.clamp", "mesh.width", "mesh.curved_stress"}
-            out = out.with_joints(clamp="fused").with_mesh(width="plate", curved_stress=True)
+            given |= set(AS_BUILT_READING)
+            out = out.with_changes(**AS_BUILT_READING)
         if getattr(args, "thesis", False):
-            given |= {"joints.clamp", "mesh.width", "mesh.curved_stress"}
+            given |= set(THESIS_READING)
             flags["mesh.curved_stress"] = "--thesis"
-            out = out.with_joints(clamp="embedded").with_mesh(width="plane",
-                                                              curved_stress=False)
+            out = out.with_changes(**THESIS_READING)
         if args.clamp is not None:
             given.add("joints.clamp")
             out = out.with_joints(clamp=args.clamp)

@@ -12,8 +12,8 @@ report and the GUI reach solvers only through this module::
     >>> r = analyze(d, solver="beam", curve=False, torsion=False)   # as built (the defaults)
     >>> r.solver, r.hub_rotation, f"{r.stiffness_N_per_mm[0]:.2f} N/mm", f"{r.max_stress_MPa:.1f}"
     ('beam', 'locked', '30.42 N/mm', '31.1')
-    >>> thesis = d.with_changes(**{"joints.clamp": "embedded", "mesh.width": "plane",
-    ...                            "mesh.curved_stress": False})   # the thesis's reading
+    >>> from inwheel.design import THESIS_READING   # embedded clamp, plane, straight bar
+    >>> thesis = d.with_changes(**THESIS_READING)
     >>> r = analyze(thesis, curve=False, torsion=False)
     >>> f"{r.stiffness_N_per_mm[0]:.2f} N/mm", f"{r.max_stress_MPa:.1f}"
     ('22.72 N/mm', '33.8')
