@@ -128,3 +128,93 @@ def test_constrained_form_with_slsqp_ends_on_its_constraints(reading):
     k = best.stiffness_N_per_mm
     assert np.max(np.abs(k - 30.0)) / 30.0 == pytest.approx(0.02, abs=1e-4)
     assert best.max_stress_MPa < 30.0
+
+
+# ---- gauss_newton ---------------------------------------------------------------------------
+def test_gauss_newton_step_drops_the_near_null_directions_and_holds_bounds():
+    from inwheel.optimize.gradient import gauss_newton_step
+
+    rng = np.random.default_rng(3)
+    # three stiffness rows that differ by 1e-6 of their size (K nearly the same at every
+    # load angle) and a stress row, over four variables: two large singular values
+    gk = rng.normal(size=4)
+    J = np.vstack([gk + 1e-6 * rng.normal(size=4) for _ in range(3)] + [rng.normal(size=4)])
+    r = np.array([5.0, 5.0 + 1e-4, 5.0 - 1e-4, 2.0])
+    u = np.full(4, 0.5)
+    s = gauss_newton_step(J, r, u)
+    full = -np.linalg.lstsq(J, r, rcond=None)[0]
+    sv = np.linalg.svd(J, compute_uv=False)
+    assert sv[2] / sv[0] < 1e-4                          # the near-null tail is dropped
+    assert np.linalg.norm(s) < 0.05 * np.linalg.norm(full)
+    # the kept part is solved exactly: the linearized mean stiffness and stress rows vanish
+    U, _, _ = np.linalg.svd(J, full_matrices=False)
+    P = U[:, :2] @ U[:, :2].T
+    assert np.allclose(P @ (r + J @ s), 0.0, atol=1e-9 * np.abs(r).max())
+    assert s @ (J.T @ r) < 0                             # a descent direction of Σr²
+    # a variable at its upper bound that the step would raise is held there
+    j = int(np.argmax(s))
+    assert s[j] > 0
+    ub = u.copy()
+    ub[j] = 1.0
+    sb = gauss_newton_step(J, r, ub)
+    assert sb[j] == 0.0 and np.any(sb != 0.0)
+    lb = u.copy()
+    lb[j] = 0.0                                        # at the lower bound it may rise
+    assert gauss_newton_step(J, r, lb)[j] > 0
+
+
+def test_gauss_newton_meets_the_revolute_targets_in_few_evaluations():
+    # docs/thesis.md §8.3 in the thesis's reading, the example's start: the truncated step
+    # meets the targets at the 6th evaluation (least_squares took 25, docs/optimize.md)
+    from pathlib import Path
+
+    from inwheel.design import load_design
+
+    ex = Path(__file__).resolve().parents[2] / "examples" / "optimize_handtruck_revolute.toml"
+    from inwheel.optimize.problem import with_budget
+    from inwheel.optimize.runners import run
+
+    d = load_design(ex).with_changes(**THESIS_READING)
+    prob = with_budget(problem_from_design(d, algorithm="gradient"), 12)
+    prob = replace(prob, budget=replace(prob.budget, stop_when_reached=True))
+    r = run(prob, None)
+    assert r.first_reached is not None and r.evaluations <= 8
+    best = r.chosen
+    assert np.all(np.abs(best.stiffness_N_per_mm - 135.0) <= 0.02 * 135.0)
+    assert best.max_stress_MPa <= 30.0
+
+
+def test_gauss_newton_hands_a_failed_line_search_to_least_squares(caplog):
+    # a peak whose subgradient names one of two equal variables: the step along it does
+    # not lower max(u0, u1), the line search gives up, and least_squares goes on from there
+    # (it cannot do better on this kink; the test is of the hand-over)
+    import logging
+
+    from inwheel.optimize.cost import Evaluation
+    from inwheel.optimize.gradient import NO_DECREASE, Derivatives
+
+    def ev(u):
+        r = np.array([max(u[0], u[1]) - 0.2])
+        J = np.zeros((1, 2))
+        J[0, 0 if u[0] >= u[1] else 1] = 1.0
+        der = Derivatives(2 * J[0] * r[0], r, J, float(r @ r), 2 * J[0] * r[0],
+                          np.zeros(0), np.zeros((0, 2)))
+        return Evaluation(-1, u, u, float(r @ r), "ok", derivatives=der)
+
+    alg = GradientAlgorithm(2, np.array([0.7, 0.7]), 1,
+                            {"method": "gauss_newton", "starts": 1, "max_evaluations": 40})
+    points = []
+    with caplog.at_level(logging.INFO, logger="inwheel.optimize.gradient"):
+        while alg.stopped is None and len(points) < 60:
+            u = alg.ask()[0]
+            points.append(u)
+            alg.tell_evaluations(u[None, :], [ev(u)])
+    alg.close()
+    ends = [m for m in caplog.messages if m.startswith("gradient start 0")]
+    assert len(ends) == 2 and NO_DECREASE in ends[0]     # gauss_newton, then least_squares
+    assert "termination condition" in ends[1]            # scipy's own message
+    # the gauss_newton phase: the start, then the halvings down to 1/1000 of the step;
+    # least_squares starts from the start (no second evaluation of it) and asks for more
+    n_gn = 1 + 10
+    assert len(points) > n_gn
+    assert len({p.tobytes() for p in points}) == len(points)

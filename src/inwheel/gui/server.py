@@ -959,11 +959,14 @@ def algorithm_options() -> dict[str, list[dict[str, Any]]]:
             o("reanneal", "bool", "true", "reanneal by the cost's sensitivities", "on/off"),
             o("t_min", "float", "1e-18", "restart when every temperature is below", "ratio")],
         "gradient": [
-            o("method", "choice", "auto", "auto: least_squares for the thesis cost, SLSQP "
+            o("method", "choice", "auto", "auto: gauss_newton for the thesis cost, SLSQP "
               "for the constrained forms", "choice", METHODS),
             o("starts", "int", "4", "the start design, then Sobol points", "starts"),
             o("max_evaluations", "int", "60", "per start", "evaluations"),
-            o("tolerance", "float", "1e-10", "scipy's ftol/xtol/gtol", "relative"),
+            o("tolerance", "float", "1e-10", "stop: step or relative decrease below (scipy's "
+              "ftol/xtol/gtol; 1e-6 for SLSQP, trust-constr)", "relative"),
+            o("rank_tolerance", "float", "1e-4", "gauss_newton: singular values below this "
+              "× the largest are dropped", "relative"),
             o("stress", "choice", "ks", "the peak-stress model: KS aggregate or the maximum",
               "choice", ("ks", "max")),
             o("ks_parameter", "float", f"{KS_PARAMETER:g}", "r of the KS aggregate", "1/MPa·MPa"),

@@ -16,15 +16,28 @@ cost penalty·(1 + d²) and gets that function's gradient (pointing back to the 
 
 Algorithm (``algorithm = "gradient"``), options in ``[optimize.options]``:
 
-- ``method``: ``"auto"`` (default), ``"least_squares"``, ``"SLSQP"``, ``"trust-constr"``.
-  auto is least_squares (scipy's trust-region reflective with the exact Jacobian: the thesis
-  cost is a sum of squares, so Gauss–Newton curvature comes free and converges in a few
-  iterations where a quasi-Newton method spends tens) for the thesis objective, SLSQP (real
+- ``method``: ``"auto"`` (default), ``"gauss_newton"``, ``"least_squares"``, ``"SLSQP"``,
+  ``"trust-constr"``. auto is gauss_newton for the thesis objective and SLSQP (real
   constraints with their gradients, the cheapest constrained method here) for the
-  constrained forms;
+  constrained forms. The thesis cost is a sum of squares, so Gauss–Newton curvature comes
+  free. ``gauss_newton`` (:func:`gauss_newton_step`, written here because no scipy method
+  takes this step) steps by the *truncated* pseudo-inverse of the Jacobian: singular values
+  below ``rank_tolerance`` (default 1e-4) × the largest are dropped. The stiffness rows at
+  the load angles are nearly equal (K hardly depends on the load angle on these wheels), so
+  the Jacobian has two large singular values and a tail of 1e-5…1e-11 × the largest whose
+  directions would fit the angle-to-angle spread of K (hundredths of a N/mm) with steps
+  across the box. scipy's least_squares (trust-region reflective; dogbox and lsmr tried too)
+  keeps those directions, and its trust radius stays a few hundredths of the box: 25
+  evaluations on docs/thesis.md §8.3 where the truncated step takes 7. Bounds by an active
+  set (a variable at a bound the step would leave is held there), then a backtracking line
+  search on the cost (halving; each line search starts at twice the last accepted
+  fraction, at most the full step). A start ends when the step or the relative decrease
+  falls below ``tolerance``; where the line search finds no decrease (a kink of the peak
+  stress, a corner of the box) the start goes on with least_squares from that point for the
+  rest of its evaluations;
 - ``starts``: starts (default 4): the start design, then a scrambled Sobol set (seeded);
 - ``max_evaluations``: per start (default 60); ``tolerance``: scipy's ftol/xtol (default 1e-10
-  for least_squares, 1e-6 for SLSQP and trust-constr).
+  for gauss_newton and least_squares, 1e-6 for SLSQP and trust-constr).
 
 Each start ends when scipy converges; the next start begins unless the runner stopped the
 run (budget, targets met). The algorithm is deterministic in its seed and the told values, so
@@ -251,7 +264,31 @@ def _compose(spec: Any, K: FloatArray, S: float, volume: float, dK: FloatArray,
 
 
 # ------------------------------------------------------------------------------------------
-METHODS = ("auto", "least_squares", "SLSQP", "trust-constr")
+METHODS = ("auto", "gauss_newton", "least_squares", "SLSQP", "trust-constr")
+RANK_TOLERANCE = 1e-4
+MIN_STEP_FRACTION = 1e-3    # gauss_newton's line search gives up below this fraction
+NO_DECREASE = "the line search found no decrease"
+
+
+def gauss_newton_step(J: FloatArray, r: FloatArray, u: FloatArray,
+                      rank_tolerance: float = RANK_TOLERANCE) -> FloatArray:
+    """The Gauss–Newton step δ = −J⁺r in the unit box from u: J⁺ the pseudo-inverse with the
+    singular values below ``rank_tolerance`` × the largest dropped, over the free variables.
+    A variable at a bound (0 or 1) that the step would leave is held there and the step taken
+    again over the others. δ is zero or a descent direction of Σr²: δ·Jᵀr = −‖Pr‖², P the
+    projector on the kept left singular vectors."""
+    n = u.shape[0]
+    free = np.ones(n, dtype=bool)
+    step = np.zeros(n)
+    for _ in range(n):
+        step = np.zeros(n)
+        if free.any():
+            step[free] = -np.linalg.lstsq(J[:, free], r, rcond=rank_tolerance)[0]
+        out = free & (((u <= 0.0) & (step < 0.0)) | ((u >= 1.0) & (step > 0.0)))
+        if not out.any():
+            break
+        free &= ~out
+    return step
 
 
 class GradientAlgorithm(ScipyLoop):
@@ -265,7 +302,8 @@ class GradientAlgorithm(ScipyLoop):
                  options: Mapping[str, Any] | None = None) -> None:
         super().__init__(n, start, seed, options)
         self._check_options({"method", "starts", "max_evaluations", "tolerance", "stress",
-                             "ks_parameter", "x_scale", "least_squares_method"})
+                             "ks_parameter", "x_scale", "least_squares_method",
+                             "rank_tolerance"})
         if self.options.get("stress", "ks") not in ("ks", "max"):
             raise InputError(f"must be ks or max, got {self.options['stress']!r}",
                              "optimize.options.stress")
@@ -280,6 +318,8 @@ class GradientAlgorithm(ScipyLoop):
         self.method = str(m)
         self.starts = self._option("starts", 4, int)
         self.max_evaluations = self._option("max_evaluations", 60, int)
+        self.rank_tolerance = self._option("rank_tolerance", RANK_TOLERANCE, lo=0.0,
+                                           lo_open=True, hi=1.0, hi_open=True)
         # None: by method (least_squares 1e-10; SLSQP and trust-constr 1e-6, see _main)
         self.tolerance: float | None = (self._option("tolerance", 1e-10, lo=0.0, lo_open=True)
                                         if "tolerance" in self.options else None)
@@ -291,7 +331,10 @@ class GradientAlgorithm(ScipyLoop):
         xs = self.options.get("x_scale", 1.0)
         self.x_scale: Any = xs if xs == "jac" else self._option("x_scale", 1.0, lo=0.0,
                                                                  lo_open=True)
-        self._cache: tuple[bytes, Evaluation] | None = None
+        # the evaluations of the current start, by point: scipy asks for the residuals and
+        # the Jacobian of one point in two calls, and least_squares after gauss_newton asks
+        # again for the point it starts from
+        self._cache: dict[bytes, Evaluation] = {}
 
     def start_points(self) -> FloatArray:
         """The start design, then a scrambled Sobol set of ``starts − 1`` points."""
@@ -308,10 +351,10 @@ class GradientAlgorithm(ScipyLoop):
     def _request(self, x: FloatArray) -> Evaluation:
         u = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
         key = u.tobytes()
-        if self._cache is not None and self._cache[0] == key:
-            return self._cache[1]
+        if key in self._cache:
+            return self._cache[key]
         reply = self._exchange(u[None, :])
-        self._cache = (key, reply)
+        self._cache[key] = reply
         return reply
 
     def _der(self, e: Evaluation) -> Derivatives:
@@ -322,34 +365,41 @@ class GradientAlgorithm(ScipyLoop):
     def _search(self) -> str:
         from scipy.optimize import least_squares, minimize
 
-        self._cache = None
+        self._cache = {}
         for k, x0 in enumerate(self.start_points()):
             e0 = self._request(x0)
             d0 = self._der(e0)
             method = self.method
             if method == "auto":
-                method = "least_squares" if d0.residuals.size and \
+                method = "gauss_newton" if d0.residuals.size and \
                     not d0.constraints.size else "SLSQP"
-            if method == "least_squares" and not d0.residuals.size:
-                raise InputError("least_squares needs the thesis objective (a sum of "
+            if method in ("gauss_newton", "least_squares") and not d0.residuals.size:
+                raise InputError(f"{method} needs the thesis objective (a sum of "
                                  "squares); use SLSQP or trust-constr",
                                  "optimize.options.method")
             # least_squares stops on its ftol/xtol/gtol; SLSQP's ftol of 1e-10 on S/S_d
             # made it dither over the active node's last 1e-4 (36 evaluations against
             # 17 at 1e-6, with S equal to 1e-3 MPa)
             tol = self.tolerance if self.tolerance is not None else \
-                (1e-10 if method == "least_squares" else 1e-6)
-            if method == "least_squares":
+                (1e-10 if method in ("gauss_newton", "least_squares") else 1e-6)
+            if method in ("gauss_newton", "least_squares"):
+                budget, x = self.max_evaluations, x0
+                if method == "gauss_newton":
+                    x, used, message = self._gauss_newton(x0, e0, tol)
+                    log.info("gradient start %d (gauss_newton): %s", k, message)
+                    budget -= used
+                    if message != NO_DECREASE or budget < 2:
+                        continue
+
                 def fun(x: FloatArray) -> FloatArray:
                     return self._der(self._request(x)).residuals
 
                 def jac(x: FloatArray) -> FloatArray:
                     return self._der(self._request(x)).residual_jacobian
 
-                res = least_squares(fun, x0, jac=jac, bounds=(0.0, 1.0), method=self.ls_method,
+                res = least_squares(fun, x, jac=jac, bounds=(0.0, 1.0), method=self.ls_method,
                                     x_scale=self.x_scale,
-                                    ftol=tol, xtol=tol, gtol=tol,
-                                    max_nfev=self.max_evaluations)
+                                    ftol=tol, xtol=tol, gtol=tol, max_nfev=budget)
             else:
                 def f(x: FloatArray) -> float:
                     return self._der(self._request(x)).objective
@@ -373,6 +423,41 @@ class GradientAlgorithm(ScipyLoop):
                                constraints=cons, method=method, options=opts)
             log.info("gradient start %d (%s): %s", k, method, res.message)
         return f"{self.starts} start(s) converged or ended"
+
+    def _gauss_newton(self, x0: FloatArray, e0: Evaluation, tol: float
+                      ) -> tuple[FloatArray, int, str]:
+        """One start of the truncated Gauss–Newton method (module docstring): the last
+        accepted point, the evaluations it took (e0's included) and why it ended."""
+        def cost(e: Evaluation) -> float:
+            r = self._der(e).residuals
+            return float(r @ r)
+
+        u, e, used = np.clip(np.asarray(x0, dtype=float), 0.0, 1.0), e0, 1
+        f, last = cost(e), 1.0
+        while used < self.max_evaluations:
+            d = self._der(e)
+            step = gauss_newton_step(d.residual_jacobian, d.residuals, u, self.rank_tolerance)
+            if float(np.linalg.norm(step)) <= tol:
+                return u, used, "converged: the step is below the tolerance"
+            a = min(1.0, 2.0 * last)
+            while True:
+                un = np.clip(u + a * step, 0.0, 1.0)
+                en = self._request(un)
+                used += 1
+                fn = cost(en)
+                if fn < f:
+                    break
+                a *= 0.5
+                if a < MIN_STEP_FRACTION:
+                    return u, used, NO_DECREASE
+                if used >= self.max_evaluations:
+                    return u, used, "max_evaluations spent"
+            decrease = (f - fn) / f if f > 0 else 0.0
+            moved = float(np.linalg.norm(un - u))
+            u, e, f, last = un, en, fn, a
+            if decrease <= tol or moved <= tol:
+                return u, used, "converged: the decrease or the step is below the tolerance"
+        return u, used, "max_evaluations spent"
 
     # ask / tell ---------------------------------------------------------------------------
     def tell(self, points: FloatArray, costs: FloatArray) -> None:
