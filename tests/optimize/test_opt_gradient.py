@@ -218,3 +218,15 @@ def test_gauss_newton_hands_a_failed_line_search_to_least_squares(caplog):
     n_gn = 1 + 10
     assert len(points) > n_gn
     assert len({p.tobytes() for p in points}) == len(points)
+
+
+def test_the_line_search_backtracks_to_the_quadratic_minimum():
+    from inwheel.optimize.gradient import _backtrack
+
+    f0, slope = 10.0, -4.0
+    # f(a) = f0 + slope a + c a² with its minimum at 0.3 of a tried fraction of 1
+    c = -slope / (2 * 0.3)
+    assert _backtrack(1.0, f0, f0 + slope + c, slope) == pytest.approx(0.3)
+    assert _backtrack(1.0, f0, 1e6, slope) == pytest.approx(0.1)     # kept within [a/10,
+    assert _backtrack(1.0, f0, f0 - 3.9, slope) == 0.5               # a/2]
+    assert _backtrack(0.5, f0, float("inf"), slope) == 0.25          # no quadratic: halve

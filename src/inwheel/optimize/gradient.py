@@ -24,20 +24,23 @@ Algorithm (``algorithm = "gradient"``), options in ``[optimize.options]``:
   takes this step) steps by the *truncated* pseudo-inverse of the Jacobian: singular values
   below ``rank_tolerance`` (default 1e-4) × the largest are dropped. The stiffness rows at
   the load angles are nearly equal (K hardly depends on the load angle on these wheels), so
-  the Jacobian has two large singular values and a tail of 1e-5…1e-11 × the largest whose
+  the Jacobian has two large singular values and a tail of 1e-5…1e-14 × the largest whose
   directions would fit the angle-to-angle spread of K (hundredths of a N/mm) with steps
   across the box. scipy's least_squares (trust-region reflective; dogbox and lsmr tried too)
   keeps those directions, and its trust radius stays a few hundredths of the box: 25
-  evaluations on docs/thesis.md §8.3 where the truncated step takes 7. Bounds by an active
+  evaluations on docs/thesis.md §8.3 where the truncated step takes 6. Bounds by an active
   set (a variable at a bound the step would leave is held there), then a backtracking line
-  search on the cost (halving; each line search starts at twice the last accepted
-  fraction, at most the full step). A start ends when the step or the relative decrease
-  falls below ``tolerance``; where the line search finds no decrease (a kink of the peak
-  stress, a corner of the box) the start goes on with least_squares from that point for the
-  rest of its evaluations;
+  search on the cost (quadratic interpolation, within a tenth to a half of the fraction
+  tried; each search starts at twice the last accepted fraction, at most the full step).
+  A start ends when the step or the relative decrease falls below ``tolerance``; where the
+  line search finds no decrease (a kink of the peak stress, the edge of the valid geometry,
+  a corner of the box) the start goes on with least_squares from that point for the rest
+  of its evaluations;
 - ``starts``: starts (default 4): the start design, then a scrambled Sobol set (seeded);
-- ``max_evaluations``: per start (default 60); ``tolerance``: scipy's ftol/xtol (default 1e-10
-  for gauss_newton and least_squares, 1e-6 for SLSQP and trust-constr).
+- ``max_evaluations``: per start (default 60); ``tolerance``: gauss_newton's step and
+  relative-decrease tolerance, scipy's ftol/xtol for the others (default 1e-10 for
+  gauss_newton and least_squares, 1e-6 for SLSQP and trust-constr); ``rank_tolerance``
+  (gauss_newton, default 1e-4, in (0, 1)).
 
 Each start ends when scipy converges; the next start begins unless the runner stopped the
 run (budget, targets met). The algorithm is deterministic in its seed and the told values, so
@@ -270,6 +273,16 @@ MIN_STEP_FRACTION = 1e-3    # gauss_newton's line search gives up below this fra
 NO_DECREASE = "the line search found no decrease"
 
 
+def _backtrack(a: float, f0: float, fa: float, slope: float) -> float:
+    """The next step fraction after fraction ``a`` gave no decrease (cost ``fa`` against
+    ``f0``, initial slope ``slope``): the minimum of the quadratic through f0, slope and fa,
+    kept within [a/10, a/2] (Nocedal & Wright, §3.5); a/2 where that quadratic has none."""
+    curv = fa - f0 - slope * a
+    if not (slope < 0.0 and curv > 0.0 and math.isfinite(fa)):
+        return 0.5 * a
+    return min(0.5 * a, max(0.1 * a, -slope * a * a / (2.0 * curv)))
+
+
 def gauss_newton_step(J: FloatArray, r: FloatArray, u: FloatArray,
                       rank_tolerance: float = RANK_TOLERANCE) -> FloatArray:
     """The Gauss–Newton step δ = −J⁺r in the unit box from u: J⁺ the pseudo-inverse with the
@@ -440,6 +453,7 @@ class GradientAlgorithm(ScipyLoop):
             if float(np.linalg.norm(step)) <= tol:
                 return u, used, "converged: the step is below the tolerance"
             a = min(1.0, 2.0 * last)
+            slope = float(2.0 * d.residuals @ (d.residual_jacobian @ step))  # d(Σr²)/da ≤ 0
             while True:
                 un = np.clip(u + a * step, 0.0, 1.0)
                 en = self._request(un)
@@ -447,7 +461,7 @@ class GradientAlgorithm(ScipyLoop):
                 fn = cost(en)
                 if fn < f:
                     break
-                a *= 0.5
+                a = _backtrack(a, f, fn, slope)
                 if a < MIN_STEP_FRACTION:
                     return u, used, NO_DECREASE
                 if used >= self.max_evaluations:
