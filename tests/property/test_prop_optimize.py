@@ -44,7 +44,10 @@ NAMES = [*FREE_FIELDS, *(a for a, f in ALIASES.items() if f in FREE_FIELDS)]
 OPTIONS = {"cmaes": {"sigma0": st.floats(0.01, 1.0), "popsize": st.integers(2, 6)},
            "de": {"popsize": st.integers(1, 3), "recombination": st.floats(0.0, 1.0),
                   "tol": st.floats(0.0, 0.1)},
-           "anneal": {"samples": st.integers(1, 4), "delta_x": st.floats(1e-4, 1e-2)}}
+           "anneal": {"samples": st.integers(1, 4), "delta_x": st.floats(1e-4, 1e-2)},
+           "gradient": {"method": st.sampled_from(["auto", "gauss_newton", "least_squares",
+                                                   "SLSQP"]),
+                        "rank_tolerance": st.floats(1e-8, 0.5), "starts": st.integers(1, 3)}}
 BASE = design_from_dict(BASES[0])
 
 
@@ -158,6 +161,11 @@ def _opt(**table: Any) -> dict[str, Any]:
 # stiffness of 5e-324 (fixed: both > 1e-3)
 @example(doc=_opt(algorithm="anneal", design_stress=5e-324))
 @example(doc=_opt(target_stiffness=5e-324))
+# the gradient algorithm's own method on the thesis cost, and on a constrained form (refused)
+@example(doc=_opt(algorithm="gradient", options={"method": "gauss_newton",
+                                                 "rank_tolerance": 0.5}))
+@example(doc=_opt(algorithm="gradient", objective="stress",
+                  options={"method": "gauss_newton"}))
 def test_optimize_tables_give_a_run_or_one_error(doc: dict[str, Any], work: Path) -> None:
     check_file(write(work / "opt.toml", dumps(doc)), work, "optimize valid")
 

@@ -1,6 +1,6 @@
 """Gradient-based optimization behind the ask/tell interface: the evaluation with derivatives,
-and the ``gradient`` algorithm (scipy's least_squares, SLSQP or trust-constr in a helper
-thread, multi-start from a Sobol set).
+and the ``gradient`` algorithm (a truncated Gauss–Newton method, or scipy's least_squares,
+SLSQP or trust-constr, in a helper thread, multi-start from a Sobol set).
 
 Evaluation. :func:`evaluate_with_gradient` is :func:`inwheel.optimize.cost.evaluate` plus the
 design sensitivities of every free variable (:mod:`inwheel.sensitivity`, one factorization per
@@ -42,7 +42,7 @@ Algorithm (``algorithm = "gradient"``), options in ``[optimize.options]``:
   gauss_newton and least_squares, 1e-6 for SLSQP and trust-constr); ``rank_tolerance``
   (gauss_newton, default 1e-4, in (0, 1)).
 
-Each start ends when scipy converges; the next start begins unless the runner stopped the
+Each start ends when its method converges; the next start begins unless the runner stopped the
 run (budget, targets met). The algorithm is deterministic in its seed and the told values, so
 a run resumes by replay like the others: the run store keeps every evaluation's derivatives
 (:mod:`inwheel.optimize.history`, with the gradient norm and the step from the previous
@@ -333,7 +333,8 @@ class GradientAlgorithm(ScipyLoop):
         self.max_evaluations = self._option("max_evaluations", 60, int)
         self.rank_tolerance = self._option("rank_tolerance", RANK_TOLERANCE, lo=0.0,
                                            lo_open=True, hi=1.0, hi_open=True)
-        # None: by method (least_squares 1e-10; SLSQP and trust-constr 1e-6, see _main)
+        # None: by method (gauss_newton and least_squares 1e-10; SLSQP and trust-constr
+        # 1e-6, see _search)
         self.tolerance: float | None = (self._option("tolerance", 1e-10, lo=0.0, lo_open=True)
                                         if "tolerance" in self.options else None)
         lm = self.options.get("least_squares_method", "trf")
@@ -344,8 +345,8 @@ class GradientAlgorithm(ScipyLoop):
         xs = self.options.get("x_scale", 1.0)
         self.x_scale: Any = xs if xs == "jac" else self._option("x_scale", 1.0, lo=0.0,
                                                                  lo_open=True)
-        # the evaluations of the current start, by point: scipy asks for the residuals and
-        # the Jacobian of one point in two calls, and least_squares after gauss_newton asks
+        # the evaluations of this search, by point: scipy asks for the residuals and the
+        # Jacobian of one point in two calls, and least_squares after gauss_newton asks
         # again for the point it starts from
         self._cache: dict[bytes, Evaluation] = {}
 
