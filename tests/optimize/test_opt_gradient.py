@@ -8,6 +8,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from opt_helpers import small_design
 
 from inwheel.design import THESIS_READING
@@ -230,3 +232,25 @@ def test_the_line_search_backtracks_to_the_quadratic_minimum():
     assert _backtrack(1.0, f0, 1e6, slope) == pytest.approx(0.1)     # kept within [a/10,
     assert _backtrack(1.0, f0, f0 - 3.9, slope) == 0.5               # a/2]
     assert _backtrack(0.5, f0, float("inf"), slope) == 0.25          # no quadratic: halve
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(m=st.integers(1, 7), n=st.integers(1, 8), seed=st.integers(0, 2**32 - 1),
+       rank_tolerance=st.sampled_from([1e-8, 1e-4, 1e-2]))
+def test_gauss_newton_step_is_a_descent_direction_that_keeps_the_box(m, n, seed,
+                                                                      rank_tolerance):
+    # any Jacobian (rank-deficient ones included), any point of the box, some on its bounds
+    from inwheel.optimize.gradient import gauss_newton_step
+
+    rng = np.random.default_rng(seed)
+    J = rng.normal(size=(m, n)) * 10.0 ** rng.uniform(-3, 3, size=(m, 1))
+    if m > 1 and rng.random() < 0.5:
+        J[-1] = J[0] * (1 + 1e-7)                       # two nearly equal rows
+    r = rng.normal(size=m)
+    u = rng.choice([0.0, 0.3, 0.7, 1.0], size=n)
+    s = gauss_newton_step(J, r, u, rank_tolerance)
+    assert np.all(np.isfinite(s))
+    g = J.T @ r
+    assert s @ g <= 1e-12 * np.linalg.norm(s) * np.linalg.norm(g)   # never uphill
+    # no held variable moves out of the box
+    assert not np.any((u <= 0.0) & (s < 0.0)) and not np.any((u >= 1.0) & (s > 0.0))

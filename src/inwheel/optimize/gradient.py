@@ -292,16 +292,14 @@ def gauss_newton_step(J: FloatArray, r: FloatArray, u: FloatArray,
     projector on the kept left singular vectors."""
     n = u.shape[0]
     free = np.ones(n, dtype=bool)
-    step = np.zeros(n)
-    for _ in range(n):
+    while True:  # at most n + 1 passes: each one holds at least one more variable
         step = np.zeros(n)
         if free.any():
             step[free] = -np.linalg.lstsq(J[:, free], r, rcond=rank_tolerance)[0]
         out = free & (((u <= 0.0) & (step < 0.0)) | ((u >= 1.0) & (step > 0.0)))
         if not out.any():
-            break
+            return step
         free &= ~out
-    return step
 
 
 class GradientAlgorithm(ScipyLoop):
