@@ -130,8 +130,11 @@ def check_file(path: Path, work: Path, fmt: str, must_reject: bool = False) -> s
     store = work / "run.db"
     store.unlink(missing_ok=True)
 
+    valid = [True]
+
     def run() -> None:
         res = start_run(load_design(path), store, evaluations=3)
+        valid[0] = res.chosen.status == "ok"
         assert res.evaluations >= 1
         assert math.isfinite(res.best.cost), res.best
         assert np.all(np.isfinite(res.best.x)), res.best.x
@@ -144,6 +147,11 @@ def check_file(path: Path, work: Path, fmt: str, must_reject: bool = False) -> s
     out.unlink(missing_ok=True)
     r = cli(["optimize", str(path), "--out", str(out), "--budget", "3", "--quiet",
              "--no-plot"])
+    if cat == "result" and not valid[0]:
+        # a run without one valid design: the CLI has nothing to analyze or write (exit 1)
+        assert r.code == 1 and "none of the 3 evaluations is a valid design" in r.err, r.err
+        assert len(r.err.strip().splitlines()) == 1, r.err
+        return cat
     assert r.code == exit_code(cat), (r.code, cat, r.err, exc)
     return cat
 
@@ -166,6 +174,13 @@ def _opt(**table: Any) -> dict[str, Any]:
                                                  "rank_tolerance": 0.5}))
 @example(doc=_opt(algorithm="gradient", objective="stress",
                   options={"method": "gauss_newton"}))
+# found by the nightly run: every evaluation invalid (the rim body's radius above the rim's
+# for the whole box, strict_bounds off); `inwheel optimize` then failed on writing the design
+# with the geometry's error (exit 2) where there was none to write (now: one line, exit 1)
+@example(doc=with_fields(BASES[0], joints__clamp="fused", mesh__elements=20,
+                         load__angles=2,
+                         optimize={"strict_bounds": False,
+                                   "variables": {"wheel.rim_body_radius": [90.0, 90.9]}}))
 def test_optimize_tables_give_a_run_or_one_error(doc: dict[str, Any], work: Path) -> None:
     check_file(write(work / "opt.toml", dumps(doc)), work, "optimize valid")
 

@@ -278,6 +278,8 @@ def _finish(res: Any, args: argparse.Namespace, design_path: str | None,
     from inwheel.solvers import analyze, get_solver
 
     _print_result(res)
+    if res.chosen.status != "ok":
+        return _no_valid_design(res)
     best = res.chosen_design()
     if ver is not None:
         _print_verification(ver)
@@ -319,6 +321,18 @@ def _finish(res: Any, args: argparse.Namespace, design_path: str | None,
         save_figure(analysis_figure(resp, get_solver("beam").prepare(best).geometry), plot)
         print(f"wrote {plot}")
     return 0
+
+
+def _no_valid_design(res: Any) -> int:
+    """A run without one valid evaluation: there is no design to analyze or write. One line
+    on stderr, exit 1 (the run store keeps the evaluations: resume it or move the bounds)."""
+    where = f"; the run is in {res.path} (--resume it with more evaluations)" \
+        if res.path is not None else ""
+    print(f"inwheel: error: none of the {res.evaluations} evaluations is a valid design "
+          f"(the lowest-cost one: {res.chosen.reason}), so nothing is analyzed or written{where}; "
+          "or move the bounds toward the start design (strict_bounds = true checks each "
+          "bound's geometry before a run)", file=sys.stderr)
+    return 1
 
 
 def _result_requirements(prob: Any, best: Any) -> list[Any] | None:
@@ -628,6 +642,8 @@ def cmd_runs_show(args: argparse.Namespace) -> int:
     ver = load_verification(args.run, prob)
     if ver is not None:
         _print_verification(ver)
+    if args.design_out and res.chosen.status != "ok":
+        return _no_valid_design(res)
     if args.design_out:
         vd = ver.design() if ver is not None else None
         if ver is not None and vd is not None:
