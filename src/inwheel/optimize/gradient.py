@@ -134,18 +134,18 @@ def _penalty_derivatives(problem: Problem, u: FloatArray, cost: float) -> Deriva
                        np.zeros((1, n)))
 
 
-def stress_measure(problem: Problem) -> str:
+def stress_measure(options: Mapping[str, Any]) -> str:
     """The peak-stress model the gradient method works on: ``"ks"`` (default) or ``"max"``
     (``[optimize.options] stress``)."""
-    v = problem.options.get("stress", "ks")
+    v = options.get("stress", "ks")
     if v not in ("ks", "max"):
         raise InputError(f"must be ks or max, got {v!r}", "optimize.options.stress")
     return str(v)
 
 
-def ks_parameter(problem: Problem) -> float:
+def ks_parameter(options: Mapping[str, Any]) -> float:
     """r of the KS aggregate (``[optimize.options] ks_parameter``, default 50)."""
-    v = problem.options.get("ks_parameter", KS_PARAMETER)
+    v = options.get("ks_parameter", KS_PARAMETER)
     if isinstance(v, bool) or not isinstance(v, int | float) or not (0 < v < 1e6):
         raise InputError(f"must be a number in (0, 1e6), got {v!r}",
                          "optimize.options.ks_parameter")
@@ -210,11 +210,11 @@ def evaluate_with_gradient(problem: Problem, u: FloatArray, index: int = -1) -> 
             perts.append(Perturbation(v.name, FIELD_UNITS.get(v.field, ""),
                                       partial(_variable_design, problem, x, j), float(x[j]),
                                       h, side_of(v.field, float(x[j]))))
-        rows, info = gradient(prepared, sols, perts, ks_parameter(problem))
+        rows, info = gradient(prepared, sols, perts, ks_parameter(problem.options))
     except (InputError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         return bad("failed", f"derivatives: {exc}")
     dK = np.array([r.dK_N_per_mm_per_unit for r in rows]).T * span      # (angles, n)
-    if stress_measure(problem) == "ks":
+    if stress_measure(problem.options) == "ks":
         S_model = float(info["ks"])
         dS = np.array([r.dS_ks_MPa_per_unit for r in rows]) * span     # (n,)
     else:
@@ -315,13 +315,8 @@ class GradientAlgorithm(ScipyLoop):
         self._check_options({"method", "starts", "max_evaluations", "tolerance", "stress",
                              "ks_parameter", "x_scale", "least_squares_method",
                              "rank_tolerance"})
-        if self.options.get("stress", "ks") not in ("ks", "max"):
-            raise InputError(f"must be ks or max, got {self.options['stress']!r}",
-                             "optimize.options.stress")
-        kp = self.options.get("ks_parameter", KS_PARAMETER)
-        if isinstance(kp, bool) or not isinstance(kp, int | float) or not (0 < kp < 1e6):
-            raise InputError(f"must be a number in (0, 1e6), got {kp!r}",
-                             "optimize.options.ks_parameter")
+        stress_measure(self.options)    # checked here, read by each evaluation
+        ks_parameter(self.options)
         m = self.options.get("method", "auto")
         if m not in METHODS:
             raise InputError(f"must be one of {', '.join(METHODS)}, got {m!r}",
