@@ -176,31 +176,40 @@ def _wrap(a: float) -> float:
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
+def element_forces(X0, L0, c0, s0, ka, kb11, kb12, d, e):
+    """(c, s, l, N, M1, M2) of element e for nodal state d (n+1, 3) and reference nodes X0
+    (n+1, 2): the current chord's direction cosines and length, and the local forces (the
+    kinematics of every residual: :func:`element_response` and the sensitivities' own)."""
+    # chord = reference chord + relative displacement; the deformation measures are
+    # formed from the (small) relative displacement so that round-off does not grow
+    # with the coordinates' size or shrink with the element length
+    X21 = X0[e + 1, 0] - X0[e, 0]
+    Y21 = X0[e + 1, 1] - X0[e, 1]
+    du = d[e + 1, 0] - d[e, 0]
+    dv = d[e + 1, 1] - d[e, 1]
+    dx = X21 + du
+    dy = Y21 + dv
+    ln = math.sqrt(dx * dx + dy * dy)
+    c = dx / ln
+    s = dy / ln
+    # rigid rotation: l·sin α = c0·dv − s0·du (c0·Y21 − s0·X21 = 0), l·cos α = L0 + ...
+    alpha = math.atan2(c0[e] * dv - s0[e] * du, L0[e] + c0[e] * du + s0[e] * dv)
+    th1 = _wrap(d[e, 2] - alpha)
+    th2 = _wrap(d[e + 1, 2] - alpha)
+    ul = (2.0 * (X21 * du + Y21 * dv) + du * du + dv * dv) / (ln + L0[e])
+    N = ka[e] * ul
+    M1 = kb11[e] * th1 + kb12[e] * th2
+    M2 = kb12[e] * th1 + kb11[e] * th2
+    return c, s, ln, N, M1, M2
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
 def element_response(X0, L0, c0, s0, ka, kb11, kb12, d, fe, Ke, fl):
     """Internal force fe (n, 6), tangent Ke (n, 6, 6) and local forces fl (n, 3) = (N, M1, M2)
     of every element, for nodal state d (n+1, 3) and reference nodes X0 (n+1, 2)."""
     n = L0.shape[0]
     for e in range(n):
-        # chord = reference chord + relative displacement; the deformation measures are
-        # formed from the (small) relative displacement so that round-off does not grow
-        # with the coordinates' size or shrink with the element length
-        X21 = X0[e + 1, 0] - X0[e, 0]
-        Y21 = X0[e + 1, 1] - X0[e, 1]
-        du = d[e + 1, 0] - d[e, 0]
-        dv = d[e + 1, 1] - d[e, 1]
-        dx = X21 + du
-        dy = Y21 + dv
-        ln = math.sqrt(dx * dx + dy * dy)
-        c = dx / ln
-        s = dy / ln
-        # rigid rotation: l·sin α = c0·dv − s0·du (c0·Y21 − s0·X21 = 0), l·cos α = L0 + ...
-        alpha = math.atan2(c0[e] * dv - s0[e] * du, L0[e] + c0[e] * du + s0[e] * dv)
-        th1 = _wrap(d[e, 2] - alpha)
-        th2 = _wrap(d[e + 1, 2] - alpha)
-        ul = (2.0 * (X21 * du + Y21 * dv) + du * du + dv * dv) / (ln + L0[e])
-        N = ka[e] * ul
-        M1 = kb11[e] * th1 + kb12[e] * th2
-        M2 = kb12[e] * th1 + kb11[e] * th2
+        c, s, ln, N, M1, M2 = element_forces(X0, L0, c0, s0, ka, kb11, kb12, d, e)
         fl[e, 0] = N
         fl[e, 1] = M1
         fl[e, 2] = M2

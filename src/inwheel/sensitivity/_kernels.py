@@ -5,10 +5,10 @@ exact derivative of the element forces along a state derivative, and the node st
 derivative.
 
 They reuse the beam kernels (:mod:`inwheel.beam.kernels`) and their argument structure
-(``Spring``, ``State``, ``Work``); the element kinematics of :func:`wheel_forces` and
-:func:`forces_derivative` are those of :func:`inwheel.beam.kernels.element_response` (the
-finite-difference tests of the sensitivities hold them to it); nothing here changes the
-solver's own kernels.
+(``Spring``, ``State``, ``Work``); :func:`wheel_forces` takes its element forces from
+:func:`inwheel.beam.kernels.element_forces`, as the solver's residual does, and
+:func:`forces_derivative` is the exact linearization of those kinematics (the
+finite-difference tests of the sensitivities hold it to them).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from numba import njit
 
 from inwheel.beam.kernels import (
     BAND,
-    _wrap,
+    element_forces,
     end_nodes,
 )
 
@@ -53,22 +53,7 @@ def wheel_forces(spring, betas, state, wt, rhs, fl):
         end_nodes(spring, d, phi_r, phi_h, h)
         r = rhs[k]
         for e in range(n):
-            X21 = X0[e + 1, 0] - X0[e, 0]
-            Y21 = X0[e + 1, 1] - X0[e, 1]
-            du = d[e + 1, 0] - d[e, 0]
-            dv = d[e + 1, 1] - d[e, 1]
-            dx = X21 + du
-            dy = Y21 + dv
-            ln = math.sqrt(dx * dx + dy * dy)
-            c = dx / ln
-            s = dy / ln
-            alpha = math.atan2(c0[e] * dv - s0[e] * du, L0[e] + c0[e] * du + s0[e] * dv)
-            th1 = _wrap(d[e, 2] - alpha)
-            th2 = _wrap(d[e + 1, 2] - alpha)
-            ul = (2.0 * (X21 * du + Y21 * dv) + du * du + dv * dv) / (ln + L0[e])
-            N = ka[e] * ul
-            M1 = kb11[e] * th1 + kb12[e] * th2
-            M2 = kb12[e] * th1 + kb11[e] * th2
+            c, s, ln, N, M1, M2 = element_forces(X0, L0, c0, s0, ka, kb11, kb12, d, e)
             fl[k, e, 0] += wt * N
             fl[k, e, 1] += wt * M1
             fl[k, e, 2] += wt * M2
