@@ -176,6 +176,15 @@ def _wrap(a: float) -> float:
 
 
 @njit(cache=True, error_model="numpy", boundscheck=False)
+def to_spring_frame(cb, sb, V, out):
+    """``out`` = the global hub vector V = (x, y, ψ) in a spring's frame turned by β
+    (cb, sb = cos β, sin β): R(−β) on (x, y), ψ unchanged."""
+    out[0] = cb * V[0] + sb * V[1]
+    out[1] = -sb * V[0] + cb * V[1]
+    out[2] = V[2]
+
+
+@njit(cache=True, error_model="numpy", boundscheck=False)
 def element_forces(X0, L0, c0, s0, ka, kb11, kb12, d, e):
     """(c, s, l, N, M1, M2) of element e for nodal state d (n+1, 3) and reference nodes X0
     (n+1, 2): the current chord's direction cosines and length, and the local forces (the
@@ -563,9 +572,7 @@ def wheel_assemble(spring, betas, state, work):
         T[1, 0] = -sb
         T[1, 1] = cb
         T[2, 2] = 1.0
-        h[0] = cb * H[0] + sb * H[1]
-        h[1] = -sb * H[0] + cb * H[1]
-        h[2] = H[2]
+        to_spring_frame(cb, sb, H, h)
         fm, mm = spring_system(spring, state, work, k, h)
         if fm > fmax:
             fmax = fm
@@ -599,9 +606,7 @@ def wheel_update(spring, betas, state, work, dH):
     x = work.x
     for k in range(nk):
         cb, sb = math.cos(betas[k]), math.sin(betas[k])
-        dh[0] = cb * dH[0] + sb * dH[1]
-        dh[1] = -sb * dH[0] + cb * dH[1]
-        dh[2] = dH[2]
+        to_spring_frame(cb, sb, dH, dh)
         back_substitute(work.A[k], work.rhs[k], dh, x)
         update_state(spring, state, k, x)
 

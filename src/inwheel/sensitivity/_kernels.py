@@ -22,6 +22,7 @@ from inwheel.beam.kernels import (
     BAND,
     element_forces,
     end_nodes,
+    to_spring_frame,
 )
 
 
@@ -45,9 +46,7 @@ def wheel_forces(spring, betas, state, wt, rhs, fl):
     fe = np.zeros(6)
     for k in range(nk):
         cb, sb = math.cos(betas[k]), math.sin(betas[k])
-        h[0] = cb * H[0] + sb * H[1]
-        h[1] = -sb * H[0] + cb * H[1]
-        h[2] = H[2]
+        to_spring_frame(cb, sb, H, h)
         d = state.d[k]
         phi_r, phi_h = state.phi_r[k], state.phi_h[k]
         end_nodes(spring, d, phi_r, phi_h, h)
@@ -123,12 +122,8 @@ def forces_derivative(spring, betas, state, X, dH, dfl):
     dd = np.zeros((n + 1, 3))
     for k in range(nk):
         cb, sb = math.cos(betas[k]), math.sin(betas[k])
-        h[0] = cb * H[0] + sb * H[1]
-        h[1] = -sb * H[0] + cb * H[1]
-        h[2] = H[2]
-        dh[0] = cb * dH[0] + sb * dH[1]
-        dh[1] = -sb * dH[0] + cb * dH[1]
-        dh[2] = dH[2]
+        to_spring_frame(cb, sb, H, h)
+        to_spring_frame(cb, sb, dH, dh)
         d[:, :] = state.d[k]
         phi_r, phi_h = state.phi_r[k], state.phi_h[k]
         end_nodes(spring, d, phi_r, phi_h, h)
